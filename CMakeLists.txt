@@ -53,15 +53,26 @@ endif()
 
 add_subdirectory(framework)
 add_subdirectory(registry)
+# The conformance suite is a library under tests/ that the host's `imrl check` links.
+add_subdirectory(tests/conformance)
 add_subdirectory(plugins)
 add_subdirectory(host)
 if(IMRL_BUILD_TESTS)
   add_subdirectory(tests)
 endif()
+if(IMRL_BUILD_BENCH)
+  add_subdirectory(bench)
+endif()
 
-# The CMake package: the SDK headers, imrl::sdk and imrl_add_plugin() for out-of-tree plugins.
+# The CMake package: the SDK headers, imrl::sdk and imrl_add_plugin() for out-of-tree plugins, the
+# host (imrl::imrl) and the conformance suite (imrl::conformance) with the libraries it needs.
 include(CMakePackageConfigHelpers)
 install(TARGETS imrl_sdk EXPORT imrl-targets)
+if(TARGET imrl_conformance)
+  set(IMRL_PACKAGE_NEEDS_GTEST ON)
+else()
+  set(IMRL_PACKAGE_NEEDS_GTEST OFF)
+endif()
 install(EXPORT imrl-targets NAMESPACE imrl:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/imrl)
 configure_package_config_file(cmake/imrl-config.cmake.in ${PROJECT_BINARY_DIR}/imrl-config.cmake
                               INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/imrl)

@@ -1,12 +1,19 @@
 # imrl_add_plugin(NAME <name> KIND environment|learner|motivation
-#                 ENTRY <file> [SOURCES <file>...] [TESTS <file>...] [LIBRARIES <target>...])
+#                 ENTRY <file> [SOURCES <file>...] [TESTS <file>...] [LIBRARIES <target>...]
+#                 [CONFORMANCE <file>...])
 #
 # Builds a plugin the way the host expects it:
 #   imrl_<name>_impl  a static library of SOURCES (when given), which unit tests and static builds link;
 #   imrl_<name>       the MODULE library (ENTRY + the static library): hidden visibility, so the
-#                     IMRL_PLUGIN entry alias is its only exported symbol, and no undefined symbols.
+#                     IMRL_PLUGIN entry alias is its only exported symbol, and no undefined symbols;
+#                     once linked, the host checks its descriptor (the plugin.* and params.defaults
+#                     checks of the conformance suite), and a plugin that fails them fails its build.
 # TESTS, when given and tests are on, become one GoogleTest executable linked to the static library.
 # A plugin small enough to live in its ENTRY file alone needs no SOURCES.
+# When tests are on, the plugin's conformance test <name>.conformance is registered with CTest:
+# CONFORMANCE, when given, is a GoogleTest program linked with imrl::conformance, which sees the
+# plugin library's path as IMRL_PLUGIN_FILE (see imrl/conformance/gtest.hpp); without it, the test
+# runs `imrl check` on the plugin library.
 include_guard(GLOBAL)
 
 # GCC marks some libstdc++ template statics (e.g. std::to_string's digit table) STB_GNU_UNIQUE,
@@ -15,7 +22,7 @@ include_guard(GLOBAL)
 set(imrl_plugin_compile_options $<$<CXX_COMPILER_ID:GNU>:-fno-gnu-unique>)
 
 function(imrl_add_plugin)
-  cmake_parse_arguments(PARSE_ARGV 0 arg "" "NAME;KIND;ENTRY" "SOURCES;TESTS;LIBRARIES")
+  cmake_parse_arguments(PARSE_ARGV 0 arg "" "NAME;KIND;ENTRY" "SOURCES;TESTS;LIBRARIES;CONFORMANCE")
   if(NOT arg_NAME OR NOT arg_ENTRY)
     message(FATAL_ERROR "imrl_add_plugin: NAME and ENTRY are required")
   endif()
@@ -45,6 +52,13 @@ function(imrl_add_plugin)
                         VISIBILITY_INLINES_HIDDEN ON IMRL_PLUGIN_KIND ${arg_KIND})
   if(CMAKE_SYSTEM_NAME STREQUAL "Linux")
     target_link_options(${module} PRIVATE -Wl,--no-undefined)
+    # libstdc++ declares namespace std with default visibility, so its inline template statics and
+    # type_infos stay exported despite hidden visibility; a version script makes the entry the
+    # only exported symbol for certain.
+    set(exports ${CMAKE_BINARY_DIR}/imrl-plugin-exports.map)
+    file(CONFIGURE OUTPUT ${exports} CONTENT "{\n  global: imrl_plugin_entry;\n  local: *;\n};\n")
+    target_link_options(${module} PRIVATE -Wl,--version-script=${exports})
+    set_property(TARGET ${module} APPEND PROPERTY LINK_DEPENDS ${exports})
   endif()
   if(TARGET imrl_warnings)
     target_link_libraries(${module} PRIVATE imrl_warnings)
@@ -53,6 +67,22 @@ function(imrl_add_plugin)
     set_target_properties(${module} PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${IMRL_PLUGIN_OUTPUT_DIR})
     install(TARGETS ${module} LIBRARY DESTINATION ${IMRL_PLUGIN_RELDIR})
     set_property(GLOBAL APPEND PROPERTY IMRL_IN_TREE_PLUGINS ${module})
+  endif()
+  # The host that checks the plugin: this tree's, or the installed package's.
+  if(DEFINED IMRL_PLUGIN_OUTPUT_DIR)
+    set(host imrl)
+  elseif(TARGET imrl::imrl)
+    set(host imrl::imrl)
+  else()
+    set(host "")
+  endif()
+  if(host)
+    # The descriptor is checked as soon as the library is built: one the host would refuse, or a
+    # malformed one, fails the build with the reason.
+    add_custom_command(TARGET ${module} POST_BUILD
+                       COMMAND ${host} check --quiet --only plugin.load --only plugin.descriptor --only plugin.id
+                               --only params.defaults $<TARGET_FILE:${module}>
+                       VERBATIM)
   endif()
 
   if(arg_TESTS AND (NOT DEFINED IMRL_BUILD_TESTS OR IMRL_BUILD_TESTS))
@@ -64,5 +94,22 @@ function(imrl_add_plugin)
       target_link_libraries(${module}_tests PRIVATE imrl_warnings)
     endif()
     gtest_discover_tests(${module}_tests TEST_PREFIX "${arg_NAME}." DISCOVERY_TIMEOUT 60)
+  endif()
+
+  if(NOT DEFINED IMRL_BUILD_TESTS OR IMRL_BUILD_TESTS)
+    if(arg_CONFORMANCE)
+      find_package(GTest REQUIRED)
+      add_executable(${module}_conformance ${arg_CONFORMANCE})
+      target_link_libraries(${module}_conformance PRIVATE imrl::conformance)
+      target_compile_definitions(${module}_conformance PRIVATE IMRL_PLUGIN_FILE="$<TARGET_FILE:${module}>")
+      add_dependencies(${module}_conformance ${module})
+      add_test(NAME ${arg_NAME}.conformance COMMAND ${module}_conformance)
+    elseif(host)
+      add_test(NAME ${arg_NAME}.conformance COMMAND ${host} check $<TARGET_FILE:${module}>)
+    endif()
+    if(DEFINED IMRL_PLUGIN_OUTPUT_DIR AND TEST ${arg_NAME}.conformance)
+      # In the tree, learners are checked with the environments built here, and nothing else.
+      set_tests_properties(${arg_NAME}.conformance PROPERTIES ENVIRONMENT "IMRL_PLUGIN_PATH=")
+    endif()
   endif()
 endfunction()

@@ -10,9 +10,11 @@ configure_file(build_info.hpp.in ${PROJECT_BINARY_DIR}/generated/imrl_build_info
 file(GLOB host_commands CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/commands/*.cpp)
 add_executable(imrl main.cpp host.cpp ${host_commands})
 target_include_directories(imrl PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_BINARY_DIR}/generated)
-target_link_libraries(imrl PRIVATE imrl::registry imrl::runtime CLI11::CLI11 imrl_warnings)
+target_link_libraries(imrl PRIVATE imrl::conformance_suite imrl::registry imrl::runtime CLI11::CLI11 imrl_warnings)
 target_compile_definitions(imrl PRIVATE IMRL_PLUGIN_RELDIR="${IMRL_PLUGIN_RELDIR}"
                            IMRL_DATA_RELDIR="${CMAKE_INSTALL_DATADIR}/imrl")
-install(TARGETS imrl RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+# Exported as imrl::imrl, so that imrl_add_plugin can register `imrl check` as a plugin's test.
+install(TARGETS imrl EXPORT imrl-targets RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 
 add_subdirectory(python)
+add_subdirectory(templates)

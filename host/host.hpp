@@ -53,8 +53,15 @@ command_action add_validate_command(CLI::App& app);
 command_action add_plugins_command(CLI::App& app);
 command_action add_describe_command(CLI::App& app);
 command_action add_plot_command(CLI::App& app);
+command_action add_compare_command(CLI::App& app);
+command_action add_check_command(CLI::App& app);
+command_action add_new_command(CLI::App& app);
 
 /// Draws a run directory's figures with the plotting script. Returns an exit status.
 int draw_figures(const std::filesystem::path& run_dir);
+/// Compares a run directory's variants over seeds with the comparison script (comparison.md,
+/// comparison.json, figures/compare-*) against `baseline`; when it is empty, against the
+/// manifest's "baseline", else base, else the first variant. Returns an exit status.
+int compare_variants(const std::filesystem::path& run_dir, const std::string& baseline);
 
 } // namespace imrl::host

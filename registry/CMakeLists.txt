@@ -4,6 +4,11 @@ file(GLOB registry_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.c
 if(registry_sources)
   add_library(imrl_registry STATIC ${registry_sources})
   add_library(imrl::registry ALIAS imrl_registry)
-  target_include_directories(imrl_registry PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-  target_link_libraries(imrl_registry PUBLIC imrl::runtime PRIVATE imrl_warnings)
+  set_target_properties(imrl_registry PROPERTIES EXPORT_NAME registry)
+  target_include_directories(imrl_registry PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+                                                  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+  target_link_libraries(imrl_registry PUBLIC imrl::runtime PRIVATE $<BUILD_INTERFACE:imrl_warnings>)
+  # Installed for the conformance library (imrl::conformance), which out-of-tree plugin tests link.
+  install(TARGETS imrl_registry EXPORT imrl-targets ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
+  install(DIRECTORY include/imrl DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 endif()

@@ -2,13 +2,15 @@
 # Sets everything up on a Debian 12 machine and runs one job:
 #   scripts/quickstart.sh paper   build, then run the paper's playworld experiment with its figures
 #   scripts/quickstart.sh test    build with warnings as errors, then run the whole test suite
+#   scripts/quickstart.sh sanitize build the whole test suite with AddressSanitizer (leaks checked) and
+#                                  UndefinedBehaviorSanitizer, run it, then fuzz the manifest code for 60 s
 # Re-running is cheap: installed packages and an existing build are reused.
 set -euo pipefail
 
 job=${1:-}
 case "$job" in
-  paper|test) ;;
-  *) echo "usage: $0 paper|test" >&2; exit 2 ;;
+  paper|test|sanitize) ;;
+  *) echo "usage: $0 paper|test|sanitize" >&2; exit 2 ;;
 esac
 
 top=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
@@ -16,6 +18,7 @@ cd "$top"
 
 packages=(cmake ninja-build g++ git pkg-config libboost-dev libeigen3-dev libfmt-dev nlohmann-json3-dev
           libcli11-dev libgtest-dev python3 python3-matplotlib python3-numpy)
+[[ $job == sanitize ]] && packages+=(clang-14 libclang-rt-14-dev)
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
@@ -34,8 +37,26 @@ if [[ $job == paper ]]; then
   cmake --build build -j "$jobs"
   build/bin/imrl run manifests/playworld.json --out runs/playworld --force
   echo "quickstart: figures in runs/playworld/figures, summary in runs/playworld/summary.json"
-else
+elif [[ $job == test ]]; then
   cmake -S . -B build-test -G Ninja -DCMAKE_BUILD_TYPE=Release -DIMRL_WARNINGS_AS_ERRORS=ON
   cmake --build build-test -j "$jobs"
   ctest --test-dir build-test --output-on-failure -j "$jobs"
+else
+  # clang, for libFuzzer. Plugins are linked with --no-undefined, so everything links the shared
+  # sanitizer runtime, which the programs find through their run path. Warnings are the g++ job's.
+  runtime_dir=$(dirname "$(clang++-14 -print-file-name="libclang_rt.asan-$(uname -m).so")")
+  link_flags="-shared-libsan -Wl,-rpath,$runtime_dir"
+  cmake -S . -B build-sanitize -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
+    -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -gline-tables-only -DNDEBUG" \
+    -DCMAKE_CXX_COMPILER=clang++-14 \
+    -DCMAKE_CXX_FLAGS="-fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer" \
+    -DCMAKE_EXE_LINKER_FLAGS="$link_flags" -DCMAKE_SHARED_LINKER_FLAGS="$link_flags" \
+    -DCMAKE_MODULE_LINKER_FLAGS="$link_flags"
+  cmake --build build-sanitize -j "$jobs"
+  # Leak checking runs at each test program's exit and, in the plugin lifetime test, right after
+  # plugins are unloaded.
+  ASAN_OPTIONS=detect_leaks=1 \
+    UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
+    ctest --test-dir build-sanitize --output-on-failure -j "$jobs"
+  bash tests/fuzz/run_fuzz.sh build-sanitize 60
 fi

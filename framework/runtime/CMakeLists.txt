@@ -2,7 +2,12 @@
 file(GLOB runtime_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
 add_library(imrl_runtime STATIC ${runtime_sources})
 add_library(imrl::runtime ALIAS imrl_runtime)
-target_include_directories(imrl_runtime PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
+set_target_properties(imrl_runtime PROPERTIES EXPORT_NAME runtime)
+target_include_directories(imrl_runtime PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+                                               $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>
                            PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src ${PROJECT_BINARY_DIR}/generated)
 target_link_libraries(imrl_runtime PUBLIC imrl::sdk fmt::fmt Threads::Threads ${CMAKE_DL_LIBS}
-                      PRIVATE imrl_warnings)
+                      PRIVATE $<BUILD_INTERFACE:imrl_warnings>)
+# Installed for the conformance library (imrl::conformance), which out-of-tree plugin tests link.
+install(TARGETS imrl_runtime EXPORT imrl-targets ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
+install(DIRECTORY include/imrl DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})

@@ -2,17 +2,22 @@
 #include "host.hpp"
 
 #include <imrl/runtime/results.hpp>
+#include <imrl/runtime/run_store.hpp>
 #include <imrl/runtime/runner.hpp>
 #include <imrl/version.hpp>
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <atomic>
+#include <cctype>
 #include <chrono>
 #include <cmath>
 #include <condition_variable>
+#include <csignal>
 #include <cstdio>
 #include <mutex>
+#include <optional>
 #include <thread>
 #include <unistd.h>
 
@@ -92,46 +97,149 @@ struct run_options {
   manifest_options manifest;
   unsigned jobs = 0;
   bool force = false;
+  bool resume = false;
+  bool isolate = false;
+  double run_timeout = 0.0;
   bool no_plot = false;
 };
+
+// Set by the first SIGINT or SIGTERM; the sweep starts no run after it and abandons those in
+// progress. Lock-free, hence safe to set from the handler.
+std::atomic<bool> stop_requested{false};
+volatile std::sig_atomic_t stop_signal = 0;
+static_assert(std::atomic<bool>::is_always_lock_free);
+
+extern "C" void request_stop(int signal) {
+  stop_signal = signal;
+  stop_requested.store(true);
+}
+
+/// While it lives, the first SIGINT or SIGTERM stops the sweep cleanly, and a second one ends the
+/// host at once (SA_RESETHAND puts the default action back after the first).
+class stop_on_signals {
+public:
+  stop_on_signals() {
+    struct sigaction action {};
+    action.sa_handler = request_stop;
+    action.sa_flags = SA_RESETHAND;
+    sigemptyset(&action.sa_mask);
+    sigaction(SIGINT, &action, &old_int_);
+    sigaction(SIGTERM, &action, &old_term_);
+  }
+  ~stop_on_signals() {
+    sigaction(SIGINT, &old_int_, nullptr);
+    sigaction(SIGTERM, &old_term_, nullptr);
+  }
+  stop_on_signals(const stop_on_signals&) = delete;
+  stop_on_signals& operator=(const stop_on_signals&) = delete;
+
+private:
+  struct sigaction old_int_ {};
+  struct sigaction old_term_ {};
+};
+
+/// `word` as a shell reads it back: as is when it is plain, else in single quotes.
+std::string shell_word(const std::string& word) {
+  const bool plain = !word.empty() && std::all_of(word.begin(), word.end(), [](char c) {
+    return std::isalnum(static_cast<unsigned char>(c)) != 0 || std::string_view("_-./:=,+@%").find(c) != std::string_view::npos;
+  });
+  if (plain) return word;
+  std::string quoted = "'";
+  for (char c : word) quoted += c == '\'' ? std::string("'\\''") : std::string(1, c);
+  return quoted + "'";
+}
+
+/// The command that finishes this sweep: the same manifest, options and run directory, with --resume.
+std::string resume_command(const run_options& o, const fs::path& dir) {
+  std::string command = "imrl run " + shell_word(o.manifest.file);
+  for (const std::string& assignment : o.manifest.overrides) command += " --set " + shell_word(assignment);
+  if (o.manifest.seeds > 0) command += fmt::format(" --seeds {}", o.manifest.seeds);
+  if (o.jobs > 0) command += fmt::format(" --jobs {}", o.jobs);
+  if (o.isolate) command += " --isolate";
+  if (o.run_timeout > 0) command += fmt::format(" --run-timeout {}", o.run_timeout);
+  if (o.no_plot) command += " --no-plot";
+  return command + " --out " + shell_word(dir.string()) + " --resume";
+}
+
+/// Refuses to write into a run directory that holds anything, unless asked to (--force), saying
+/// how to finish the sweep when it is one that was interrupted.
+void refuse_a_used_directory(const runtime::manifest& m, const run_options& o) {
+  if (!is_nonempty_directory(m.output)) return;
+  const std::optional<std::size_t> saved = runtime::run_store::saved_runs(m.output);
+  if (saved && !fs::exists(m.output / "runs.csv"))
+    throw runtime::user_error(
+        "run.output_exists",
+        fmt::format("the run directory {} holds an unfinished sweep ({} of {} runs saved); finish it with `{}`, "
+                    "or pass --force to start it over",
+                    m.output.string(), *saved, m.variants.size() * m.seeds.size(), resume_command(o, m.output)));
+  throw runtime::user_error("run.output_exists",
+                            fmt::format("the run directory {} exists and is not empty; choose another with --out, "
+                                        "or pass --force to overwrite it",
+                                        m.output.string()));
+}
 
 int run(const run_options& o, const std::string& command_line) {
   registry::registry reg = make_registry();
   const runtime::manifest m = load_manifest(o.manifest, reg);
-  if (is_nonempty_directory(m.output) && !o.force) {
-    throw runtime::user_error("run.output_exists",
-                              fmt::format("the run directory {} exists and is not empty; choose another with --out, "
-                                          "or pass --force to overwrite it",
-                                          m.output.string()));
-  }
-  const std::string started = runtime::utc_timestamp();
-  std::int64_t total_steps = 0;
-  for (const auto& v : m.variants) total_steps += v.steps * static_cast<std::int64_t>(m.seeds.size());
+  const std::string now = runtime::utc_timestamp();
+  if (!o.resume && !o.force) refuse_a_used_directory(m, o);
+  const runtime::run_store store = o.resume ? runtime::run_store::resume(m.output, m, now)
+                                            : runtime::run_store::create(m.output, m, command_line, now);
+
   const std::size_t total_runs = m.variants.size() * m.seeds.size();
+  std::int64_t steps_to_do = 0;
+  std::size_t saved = 0;
+  for (std::size_t v = 0; v < m.variants.size(); ++v) {
+    for (const std::uint64_t seed : m.seeds) {
+      if (store.holds(m, v, seed)) {
+        ++saved;
+      } else {
+        steps_to_do += m.variants[v].steps;
+      }
+    }
+  }
   fmt::print(stderr, "imrl: {}: {} variant(s) x {} seed(s) = {} runs -> {}\n", m.name, m.variants.size(),
              m.seeds.size(), total_runs, m.output.string());
+  if (o.resume) fmt::print(stderr, "imrl: resuming: {} of {} runs are saved already\n", saved, total_runs);
 
   std::vector<runtime::run_result> results;
   {
-    progress_reporter progress(total_steps, total_runs);
+    progress_reporter progress(steps_to_do, total_runs);
     runtime::sweep_options options;
     options.jobs = o.jobs;
     options.steps_counter = &progress.steps();
+    options.isolate = o.isolate;
+    options.run_timeout = o.run_timeout;
+    options.stop = &stop_requested;
+    options.store = &store;
     options.on_run_done = [&](const runtime::run_result& r, std::size_t done, std::size_t) {
       progress.run_done(r, m.variants[r.variant_index].variant, done);
     };
+    const stop_on_signals stopping;
     results = runtime::run_sweep(m, options);
   }
-  runtime::write_run_directory(m.output, m, results,
-                               {IMRL_VERSION_STRING, git_commit(), host_compiler(), command_line, started});
-  std::size_t failed = 0;
-  for (const auto& r : results) failed += r.ok ? 0 : 1;
-  const int plotted = o.no_plot ? exit_ok : draw_figures(m.output);
+  const auto unfinished = static_cast<std::size_t>(
+      std::count_if(results.begin(), results.end(), [](const runtime::run_result& r) { return r.interrupted; }));
+  if (unfinished > 0) {
+    fmt::print(stderr, "imrl: stopped by {}: {} of {} runs are saved in {}; finish the other {} with `{}`\n",
+               stop_signal == SIGTERM ? "SIGTERM" : "SIGINT", total_runs - unfinished, total_runs, m.output.string(),
+               unfinished, resume_command(o, m.output));
+    return 128 + (stop_signal != 0 ? static_cast<int>(stop_signal) : SIGINT);
+  }
+  runtime::write_run_directory(
+      m.output, m, results,
+      {IMRL_VERSION_STRING, git_commit(), host_compiler(), store.command(), store.started_at(), store.resumed_at()});
+  int plotted = o.no_plot ? exit_ok : draw_figures(m.output);
+  // With variants, their comparison over seeds follows the figures; --no-plot skips both.
+  if (plotted == exit_ok && !o.no_plot && m.variants.size() > 1) plotted = compare_variants(m.output, "");
+  const auto failed = static_cast<std::size_t>(
+      std::count_if(results.begin(), results.end(), [](const runtime::run_result& r) { return !r.ok; }));
   if (failed > 0) {
-    fmt::print(stderr, "imrl: {} of {} runs failed (see {})\n", failed, results.size(), (m.output / "runs.csv").string());
     for (const auto& r : results) {
       if (!r.ok) fmt::print(stderr, "  {} seed {}: {}\n", m.variants[r.variant_index].variant, r.seed, r.error);
     }
+    fmt::print(stderr, "imrl: {} of {} runs failed, {} ok; every finished run is written to {} (reasons in runs.csv)\n",
+               failed, results.size(), results.size() - failed, m.output.string());
     return exit_failed;
   }
   fmt::print("{}\n", m.output.string());
@@ -144,9 +252,20 @@ command_action add_run_command(CLI::App& app, const std::string& command_line) {
   auto o = std::make_shared<run_options>();
   CLI::App* cmd = app.add_subcommand("run", "Run every variant x seed of a manifest and write its run directory");
   add_manifest_options(*cmd, o->manifest);
-  cmd->add_option("--jobs,-j", o->jobs, "Worker threads (default: one per core); results do not depend on it");
-  cmd->add_flag("--force", o->force, "Overwrite a non-empty run directory");
-  cmd->add_flag("--no-plot", o->no_plot, "Do not draw the figures");
+  cmd->add_option("--jobs,-j", o->jobs,
+                  "Runs at a time, as threads or, with --isolate, processes (default: one per core); results do "
+                  "not depend on it");
+  CLI::Option* force = cmd->add_flag("--force", o->force, "Start over in a non-empty run directory, replacing its results");
+  cmd->add_flag("--resume", o->resume,
+                "Finish an interrupted sweep in its run directory: only the runs not saved there run")
+      ->excludes(force);
+  cmd->add_flag("--isolate", o->isolate,
+                "Run each run in a process of its own, so that a plugin that crashes or hangs fails its run alone");
+  cmd->add_option("--run-timeout", o->run_timeout,
+                  "Fail a run that takes longer than SECONDS (checked every few thousand steps unless --isolate)")
+      ->check(CLI::PositiveNumber);
+  cmd->add_flag("--no-plot", o->no_plot,
+                "Do not draw the figures nor compare the variants (imrl plot and imrl compare can, later)");
   return [cmd, o, command_line]() -> int { return *cmd ? run(*o, command_line) : -1; };
 }
 

@@ -10,3 +10,16 @@ add_custom_command(OUTPUT ${imrl_plot_built}
                    VERBATIM)
 add_custom_target(imrl_plot_script ALL DEPENDS ${imrl_plot_built})
 install(PROGRAMS imrl_plot.py DESTINATION ${CMAKE_INSTALL_DATADIR}/imrl)
+
+# imrl_compare.py compares a run directory's variants over seeds; it imports imrl_plot.py, so the
+# two always sit in the same folder.
+set(imrl_compare_source ${CMAKE_CURRENT_SOURCE_DIR}/imrl_compare.py)
+set(imrl_compare_built ${PROJECT_BINARY_DIR}/${CMAKE_INSTALL_DATADIR}/imrl/imrl_compare.py)
+add_custom_command(OUTPUT ${imrl_compare_built}
+                   COMMAND ${CMAKE_COMMAND} -E copy ${imrl_compare_source} ${imrl_compare_built}
+                   DEPENDS ${imrl_compare_source}
+                   COMMENT "Copying imrl_compare.py to ${CMAKE_INSTALL_DATADIR}/imrl"
+                   VERBATIM)
+add_custom_target(imrl_compare_script ALL DEPENDS ${imrl_compare_built})
+add_dependencies(imrl_compare_script imrl_plot_script)
+install(PROGRAMS imrl_compare.py DESTINATION ${CMAKE_INSTALL_DATADIR}/imrl)

@@ -77,7 +77,7 @@ TEST_F(e2e, RunWritesEveryFileWithTheContractColumns) {
     return line;
   };
   EXPECT_EQ(first_line("evaluation.csv"), "variant,seed,step,event,steps,achieved");
-  EXPECT_EQ(first_line("intrinsic.csv"), "variant,seed,step,event,reward");
+  EXPECT_EQ(first_line("intrinsic.csv"), "variant,seed,step,event,reward,raw_0");
   EXPECT_EQ(first_line("episodes.csv"), "variant,seed,episode,start_step,steps,return_ext,return_int");
   EXPECT_EQ(first_line("runs.csv"), "variant,seed,status,reason,seconds");
 

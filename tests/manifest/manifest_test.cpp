@@ -171,7 +171,8 @@ TEST(ManifestResolve, FillsEveryDefaultIntoTheResolvedManifest) {
     "environment": {"plugin": "test/grid-v1",
                     "params": {"size": 7, "slip": 0.0, "layout": "open", "walls": false, "goals": [[4, 4]]}},
     "learner": {"plugin": "test/q-learning-v1", "params": {"alpha": 0.2, "gamma": 0.99, "epsilon": 0.1}},
-    "motivation": [{"plugin": "test/count-v1", "params": {"beta": 0.5}, "weight": 2.0}],
+    "motivation": [{"plugin": "test/count-v1", "params": {"beta": 0.5}, "weight": 2.0, "normalize": "none",
+                    "decay": {"schedule": "constant", "time_scale": 10000.0}}],
     "steps": 25000,
     "seeds": {"count": 3, "root": 1},
     "evaluation": {"enabled": true, "every": 250, "horizon": 150, "policy": "behavior", "epsilon": 0.0},
@@ -181,6 +182,33 @@ TEST(ManifestResolve, FillsEveryDefaultIntoTheResolvedManifest) {
     "variants": {"fast": {"learner": {"params": {"alpha": 0.5}}}, "extrinsic-only": {"motivation": []}}
   })");
   EXPECT_EQ(m.resolved.dump(), expected.dump());
+}
+
+TEST(ManifestResolve, ReadsEachSignalsNormalisationAndDecay) {
+  auto doc = json::parse(valid_manifest);
+  doc["motivation"][0]["normalize"] = "running_std";
+  doc["motivation"][0]["decay"] = {{"schedule", "exponential"}, {"time_scale", 500}};
+  fake_resolver resolver;
+  const auto m = resolve_manifest(doc, source_of(doc.dump(2)), resolver);
+  const auto& signal = m.variants[0].motivation[0];
+  EXPECT_EQ(signal.normalize, imrl::runtime::normalization::running_std);
+  EXPECT_EQ(signal.decay.schedule, imrl::runtime::decay_schedule::kind::exponential);
+  EXPECT_EQ(signal.decay.time_scale, 500.0);
+  EXPECT_EQ(m.resolved["motivation"][0]["decay"].dump(), R"({"schedule":"exponential","time_scale":500.0})");
+}
+
+TEST(ManifestErrors, ABadDecayScheduleIsAChoiceErrorWithASuggestion) {
+  auto doc = json::parse(valid_manifest);
+  doc["motivation"][0]["decay"] = {{"schedule", "exponental"}};
+  fake_resolver resolver;
+  try {
+    (void)resolve_manifest(doc, source_of(doc.dump(2)), resolver);
+    FAIL() << "expected a manifest.choice error";
+  } catch (const imrl::runtime::user_error& e) {
+    EXPECT_EQ(e.id(), "manifest.choice");
+    EXPECT_NE(std::string(e.what()).find("/motivation/0/decay/schedule"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("did you mean 'exponential'?"), std::string::npos) << e.what();
+  }
 }
 
 TEST(ManifestResolve, BuildsTheBaseExperimentWithCompleteParamsAndPlugins) {
@@ -543,7 +571,7 @@ TEST(ManifestErrors, BadSeeds) {
             "seed indices) beside root");
   EXPECT_EQ(seeds_error(R"({"cout": 2})"),
             "[imrl.manifest.unknown_key] manifest.json:7: /seeds/cout: unknown key of seeds; did you mean 'count'?");
-  EXPECT_EQ(seeds_error("0"), "[imrl.manifest.range] manifest.json:7: /seeds: 0 is below the minimum 1");
+  EXPECT_EQ(seeds_error("0"), "[imrl.manifest.range] manifest.json:7: /seeds: 0 is outside [1, 100000]");
   EXPECT_EQ(seeds_error(R"("all")"),
             "[imrl.manifest.type] manifest.json:7: /seeds: expected a seed count or {\"count\": N, \"root\": R} or "
             "{\"list\": [...], \"root\": R}, found \"all\"");

@@ -21,7 +21,12 @@ nlohmann::json defaults_of(const plugin_descriptor& d) {
 }
 
 component component_of(const plugin_descriptor& d, double weight = 1.0) {
-  return component{d.id, defaults_of(d), weight, loaded_plugin::from_descriptor(d)};
+  component c;
+  c.plugin = d.id;
+  c.params = defaults_of(d);
+  c.weight = weight;
+  c.library = loaded_plugin::from_descriptor(d);
+  return c;
 }
 
 experiment gridworld_experiment(bool with_novelty, bool evaluate) {

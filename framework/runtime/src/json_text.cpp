@@ -24,6 +24,28 @@ text_position position_of_byte(std::string_view text, std::size_t byte) {
           static_cast<int>(offset - column_start) + 1};
 }
 
+std::optional<std::size_t> nesting_beyond(std::string_view text, std::size_t limit) {
+  std::size_t depth = 0;
+  bool in_string = false;
+  for (std::size_t i = 0; i < text.size(); ++i) {
+    const char c = text[i];
+    if (in_string) {
+      if (c == '\\') {
+        ++i;
+      } else if (c == '"') {
+        in_string = false;
+      }
+    } else if (c == '"') {
+      in_string = true;
+    } else if (c == '[' || c == '{') {
+      if (++depth > limit) return i;
+    } else if ((c == ']' || c == '}') && depth > 0) {
+      --depth;
+    }
+  }
+  return std::nullopt;
+}
+
 long long array_index_of(std::string_view token) {
   // 18 digits always fit a long long; longer indices cannot name an element anyway.
   if (token.empty() || token.size() > 18 || (token.size() > 1 && token[0] == '0')) return -1;

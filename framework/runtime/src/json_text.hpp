@@ -4,6 +4,7 @@
 #include <nlohmann/json.hpp>
 
 #include <cstddef>
+#include <optional>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -22,6 +23,12 @@ struct text_position {
 /// Where the `byte`-th character of `text` is (1-based, as nlohmann-json counts the characters it
 /// has read; a count past the end means the end of the text). Lines end at '\n'.
 [[nodiscard]] text_position position_of_byte(std::string_view text, std::size_t byte);
+
+/// The 0-based offset of the first '[' or '{' outside strings that opens a value nested more than
+/// `limit` deep in `text` (which need not be valid JSON); nullopt when there is none. The JSON
+/// library copies, compares, merges and prints values recursively, so what it is handed must be
+/// bounded in depth.
+[[nodiscard]] std::optional<std::size_t> nesting_beyond(std::string_view text, std::size_t limit);
 
 /// The array index a pointer token names: "0" or digits without a leading zero; -1 otherwise.
 [[nodiscard]] long long array_index_of(std::string_view token);

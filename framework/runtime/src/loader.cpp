@@ -1,5 +1,7 @@
 #include <imrl/runtime/loader.hpp>
 
+#include "elf_check.hpp"
+
 #include <boost/dll/shared_library.hpp>
 #include <dlfcn.h>
 #include <fmt/format.h>
@@ -94,6 +96,23 @@ std::string dl_reason(const std::string& where, const boost::dll::fs::error_code
   std::string_view text = reason;
   if (text.starts_with(where) && text.substr(where.size()).starts_with(": ")) text.remove_prefix(where.size() + 2);
   return std::string(text);
+}
+
+/// The sentence for a dynamic linker's `reason` that names a library the plugin needs and that is
+/// not there ("libx.so: cannot open shared object file: ...") or a symbol none of its libraries
+/// defines; nullopt for any other reason.
+std::optional<std::string> missing_dependency(std::string_view reason) {
+  constexpr std::string_view not_found = ": cannot open shared object file";
+  if (const std::size_t at = reason.find(not_found); at != std::string_view::npos && at > 0)
+    return fmt::format("it needs {}, which the dynamic linker cannot find: install it, or add its folder to "
+                       "LD_LIBRARY_PATH (`ldd` on the plugin lists what is missing)",
+                       reason.substr(0, at));
+  constexpr std::string_view undefined = "undefined symbol: ";
+  if (const std::size_t at = reason.find(undefined); at != std::string_view::npos)
+    return fmt::format("it uses symbol {}, which none of the libraries it was linked against defines (built against "
+                       "another version of one?): rebuild it against the libraries installed here",
+                       reason.substr(at + undefined.size()));
+  return std::nullopt;
 }
 
 std::shared_ptr<const loaded_plugin> checked(std::shared_ptr<void> library, const plugin_descriptor* d,
@@ -209,13 +228,17 @@ std::optional<std::string> descriptor_problem(const plugin_descriptor& d) {
 
 std::shared_ptr<const loaded_plugin> loaded_plugin::load(const std::filesystem::path& path) {
   const std::string where = path.string();
+  if (auto problem = check_elf_file(path))
+    throw load_error(problem->id, fmt::format("cannot load '{}' as a shared library: {}", where, problem->reason));
   auto library = std::make_shared<boost::dll::shared_library>();
   boost::dll::fs::error_code ec;
   // Bind every symbol now, so a library that cannot work fails here rather than mid-run.
   library->load(path, ec, boost::dll::load_mode::rtld_now);
-  if (ec)
-    throw load_error("loader.not_a_library",
-                     fmt::format("cannot load '{}' as a shared library: {}", where, dl_reason(where, ec)));
+  if (ec) {
+    const std::string reason = dl_reason(where, ec);
+    if (auto missing = missing_dependency(reason)) throw load_error("loader.missing_dependency", fmt::format("cannot load '{}': {}", where, *missing));
+    throw load_error("loader.not_a_library", fmt::format("cannot load '{}' as a shared library: {}", where, reason));
+  }
   if (!library->has(plugin_entry_symbol))
     throw load_error("loader.no_entry", fmt::format("library '{}' exports no {} symbol: it was not built with IMRL_PLUGIN",
                                                     where, plugin_entry_symbol));

@@ -27,12 +27,29 @@ const std::array<std::string, 12> top_level_keys{"name",       "description", "e
 /// What a variant may change; the other top-level keys describe the whole manifest.
 const std::array<std::string, 5> experiment_keys{"environment", "learner", "motivation", "steps", "evaluation"};
 const std::array<std::string, 2> component_keys{"plugin", "params"};
-const std::array<std::string, 3> signal_keys{"plugin", "params", "weight"};
+const std::array<std::string, 5> signal_keys{"plugin", "params", "weight", "normalize", "decay"};
 const std::array<std::string, 3> seeds_keys{"count", "list", "root"};
+
+/// Deeper than this, a manifest (or an override's value) is refused before it is parsed.
+constexpr std::size_t max_manifest_depth = 100;
 
 const param_spec steps_spec{.name = "steps", .type = param_type::integer, .default_json = "", .min = 1};
 const param_spec weight_spec{.name = "weight", .type = param_type::real, .default_json = "1.0"};
-const param_spec seed_count_spec{.name = "count", .type = param_type::integer, .default_json = "", .min = 1};
+const param_spec normalize_spec{.name = "normalize",
+                                .type = param_type::string,
+                                .default_json = "\"none\"",
+                                .choices = "none|running_std|min_max"};
+const std::array<param_spec, 2> decay_specs{{
+    {.name = "schedule",
+     .type = param_type::string,
+     .default_json = "\"constant\"",
+     .choices = "constant|exponential|inverse_sqrt"},
+    {.name = "time_scale", .type = param_type::real, .default_json = "10000.0", .min = 1e-9},
+}};
+// Bounded so that a slip of the finger ("seeds": 2000000000) is an error, not gigabytes of runs.
+constexpr double max_seed_count = 100000;
+const param_spec seed_count_spec{
+    .name = "count", .type = param_type::integer, .default_json = "", .min = 1, .max = max_seed_count};
 const param_spec seed_index_spec{.name = "seed", .type = param_type::integer, .default_json = "0", .min = 0};
 const param_spec output_spec{.name = "output", .type = param_type::string, .default_json = ""};
 const std::array<param_spec, 5> evaluation_specs{{
@@ -110,7 +127,8 @@ json complete_object(std::span<const param_spec> specs, const json& given, const
 component resolve_component(const json& value, const json_pointer& where, plugin_kind kind,
                             const manifest_checker& check, plugin_cache& plugins) {
   const bool is_signal = kind == plugin_kind::motivation;
-  const std::string shape = is_signal ? R"(an object {"plugin": <id>, "params": {...}, "weight": <number>})"
+  const std::string shape = is_signal ? R"(an object {"plugin": <id>, "params": {...}, "weight": <number>, )"
+                                        R"("normalize": <string>, "decay": {...}})"
                                       : R"(an object {"plugin": <id>, "params": {...}})";
   if (!value.is_object())
     check.fail("manifest.type", where, fmt::format("expected {}, found {}", shape, describe_value(value)));
@@ -149,8 +167,28 @@ component resolve_component(const json& value, const json_pointer& where, plugin
   result.params = complete_object(descriptor.params, given, where / "params", check,
                                   fmt::format("unknown parameter of {}", result.plugin));
 
-  if (is_signal && value.contains("weight"))
-    result.weight = check.checked_value(weight_spec, value["weight"], where / "weight").get<double>();
+  if (is_signal) {
+    if (value.contains("weight"))
+      result.weight = check.checked_value(weight_spec, value["weight"], where / "weight").get<double>();
+    if (value.contains("normalize")) {
+      const std::string norm =
+          check.checked_value(normalize_spec, value["normalize"], where / "normalize").get<std::string>();
+      result.normalize = norm == "running_std" ? normalization::running_std
+                         : norm == "min_max"   ? normalization::min_max
+                                               : normalization::none;
+    }
+    const json& decay = value.contains("decay") ? value["decay"] : json::object();
+    if (!decay.is_object())
+      check.fail("manifest.type", where / "decay",
+                 fmt::format(R"(expected an object {{"schedule": "constant"|"exponential"|"inverse_sqrt", )"
+                             R"("time_scale": <steps>}}, found {})",
+                             describe_value(decay)));
+    const json schedule = complete_object(decay_specs, decay, where / "decay", check, "unknown key of decay");
+    result.decay.schedule = schedule["schedule"] == "exponential"    ? decay_schedule::kind::exponential
+                            : schedule["schedule"] == "inverse_sqrt" ? decay_schedule::kind::inverse_sqrt
+                                                                     : decay_schedule::kind::constant;
+    result.decay.time_scale = schedule["time_scale"].get<double>();
+  }
   return result;
 }
 
@@ -166,10 +204,13 @@ void check_capabilities(const experiment& e, const manifest_checker& check) {
   for (std::size_t i = 0; i < e.motivation.size(); ++i)
     parts.emplace_back(&e.motivation[i], json_pointer("/motivation") / i);
 
-  for (const auto& [needer, where] : parts) {
+  for (const auto& part : parts) {
+    // Named apart, not as a structured binding: lambdas capture those only from clang 16 on.
+    const component* needer = part.first;
+    const json_pointer& where = part.second;
     for (const char* capability : needer->library->descriptor().needs) {
-      const bool met = std::any_of(parts.begin(), parts.end(), [&](const auto& part) {
-        return part.first != needer && provides(*part.first, capability);
+      const bool met = std::any_of(parts.begin(), parts.end(), [&](const auto& other) {
+        return other.first != needer && provides(*other.first, capability);
       });
       if (met) continue;
       check.fail("manifest.capability", where / "plugin",
@@ -240,6 +281,13 @@ json experiment_json(const experiment& e) {
   for (const auto& signal : e.motivation) {
     auto j = component_json(signal);
     j["weight"] = signal.weight;
+    j["normalize"] = signal.normalize == normalization::running_std ? "running_std"
+                     : signal.normalize == normalization::min_max   ? "min_max"
+                                                                    : "none";
+    j["decay"] = {{"schedule", signal.decay.schedule == decay_schedule::kind::exponential    ? "exponential"
+                               : signal.decay.schedule == decay_schedule::kind::inverse_sqrt ? "inverse_sqrt"
+                                                                                             : "constant"},
+                  {"time_scale", signal.decay.time_scale}};
     signals.push_back(std::move(j));
   }
   return {{"environment", component_json(e.environment)},
@@ -437,6 +485,13 @@ manifest_source read_manifest_file(const std::filesystem::path& path) {
 }
 
 json parse_manifest(const manifest_source& source) {
+  if (const auto deep = nesting_beyond(source.text, max_manifest_depth)) {
+    const auto at = position_of_byte(source.text, *deep + 1);
+    throw user_error("manifest.too_deep",
+                     fmt::format("{}:{}:{}: the manifest nests arrays and objects more than {} deep; no manifest needs "
+                                 "that (a real one nests about six): is the file damaged?",
+                                 source.name, at.line, at.column, max_manifest_depth));
+  }
   try {
     return json::parse(source.text);
   } catch (const json::exception&) {
@@ -473,6 +528,11 @@ void apply_override(json& doc, std::string_view assignment) {
         "manifest.override",
         fmt::format("override '{}' names no key: the part before '=' is a path such as /steps", assignment));
 
+  if (static_cast<std::size_t>(std::count(pointer_text.begin(), pointer_text.end(), '/')) > max_manifest_depth ||
+      nesting_beyond(value_text, max_manifest_depth))
+    throw user_error("manifest.override",
+                     fmt::format("override '{}...': its pointer or its value nests more than {} deep",
+                                 assignment.substr(0, 40), max_manifest_depth));
   json value = json::parse(value_text, nullptr, false);
   if (value.is_discarded()) value = value_text;
 

@@ -1,17 +1,16 @@
 #include <imrl/runtime/results.hpp>
 #include <imrl/runtime/sha256.hpp>
 
+#include <fmt/compile.h>
 #include <fmt/format.h>
 
 #include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <ctime>
-#include <fstream>
 #include <limits>
 #include <map>
 #include <set>
-#include <unistd.h>
 
 namespace imrl::runtime {
 namespace {
@@ -34,44 +33,38 @@ std::string csv_field(std::string_view s) {
 
 const std::string& event_name(const run_result& r, event_id e) { return r.event_names.at(static_cast<std::size_t>(e)); }
 
-// Appends every run's rows in (variant, seed) order; `row` formats one row after "variant,seed,".
+// A CSV file goes to its sink in chunks of about this size, so that a file of any size needs
+// a bounded amount of memory.
+constexpr std::size_t csv_chunk = std::size_t{1} << 20;
+
+// Hands `sink` the header, then every run's rows in (variant, seed) order; `row` appends one row's
+// fields after "variant,seed,". The formats are compiled (FMT_COMPILE): the rows are most of a
+// sweep's output, and parsing a format string per row would be most of the cost of writing them.
 template <class Rows, class Format>
-std::string long_csv(const manifest& m, const std::vector<run_result>& results, std::string_view header,
-                     Rows rows_of, Format row) {
-  std::string out(header);
+void long_csv(const content_sink& sink, const manifest& m, const std::vector<run_result>& results,
+              std::string_view header, Rows rows_of, Format row) {
+  fmt::memory_buffer out;
+  out.append(header);
   out.push_back('\n');
-  auto it = std::back_inserter(out);
   for (const run_result& r : results) {
     if (!r.ok) continue;
-    const std::string& variant = m.variants[r.variant_index].variant;
+    const std::string prefix = fmt::format(FMT_COMPILE("{},{},"), m.variants[r.variant_index].variant, r.seed);
     for (const auto& x : rows_of(r)) {
-      fmt::format_to(it, "{},{},", variant, r.seed);
-      row(it, r, x);
+      out.append(prefix);
+      row(out, r, x);
       out.push_back('\n');
+      if (out.size() >= csv_chunk) {
+        sink(std::string_view(out.data(), out.size()));
+        out.clear();
+      }
     }
   }
-  return out;
+  sink(std::string_view(out.data(), out.size()));
 }
 
 nlohmann::json finite_or_null(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); }
 
 } // namespace
-
-void write_file_atomically(const std::filesystem::path& file, std::string_view contents) {
-  std::filesystem::path tmp = file;
-  tmp += fmt::format(".tmp-{}", ::getpid());
-  {
-    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    out.write(contents.data(), static_cast<std::streamsize>(contents.size()));
-    out.flush();
-    if (!out) {
-      std::error_code ignored;
-      std::filesystem::remove(tmp, ignored);
-      throw user_error("io.write", "cannot write " + file.string());
-    }
-  }
-  std::filesystem::rename(tmp, file);
-}
 
 std::int64_t acquisition_step(const std::vector<bool>& achieved, const std::vector<std::int64_t>& steps) {
   const std::size_t n = achieved.size();
@@ -178,26 +171,43 @@ void write_run_directory(const std::filesystem::path& dir, const manifest& m, co
   std::filesystem::create_directories(dir);
   write_file_atomically(dir / "manifest.resolved.json", m.resolved.dump(2) + "\n");
 
-  write_file_atomically(
-      dir / "episodes.csv",
-      long_csv(m, results, "variant,seed,episode,start_step,steps,return_ext,return_int",
-               [](const run_result& r) -> const auto& { return r.episodes; },
-               [](auto it, const run_result&, const episode_row& e) {
-                 fmt::format_to(it, "{},{},{},{},{}", e.episode, e.start_step, e.steps, e.return_ext, e.return_int);
-               }));
-  write_file_atomically(
-      dir / "intrinsic.csv",
-      long_csv(m, results, "variant,seed,step,event,reward", [](const run_result& r) -> const auto& { return r.intrinsic; },
-               [](auto it, const run_result& r, const intrinsic_row& x) {
-                 fmt::format_to(it, "{},{},{}", x.step, event_name(r, x.event), x.reward);
-               }));
-  write_file_atomically(
-      dir / "evaluation.csv",
-      long_csv(m, results, "variant,seed,step,event,steps,achieved",
-               [](const run_result& r) -> const auto& { return r.evaluation; },
-               [](auto it, const run_result& r, const evaluation_row& x) {
-                 fmt::format_to(it, "{},{},{},{}", x.step, event_name(r, x.event), x.steps, x.achieved ? 1 : 0);
-               }));
+  write_file_atomically(dir / "episodes.csv", [&](const content_sink& sink) {
+    long_csv(sink, m, results, "variant,seed,episode,start_step,steps,return_ext,return_int",
+             [](const run_result& r) -> const auto& { return r.episodes; },
+             [](fmt::memory_buffer& out, const run_result&, const episode_row& e) {
+               fmt::format_to(std::back_inserter(out), FMT_COMPILE("{},{},{},{},{}"), e.episode, e.start_step, e.steps,
+                              e.return_ext, e.return_int);
+             });
+  });
+  // One raw_<i> column per signal position (the i-th entry of a variant's motivation list); a
+  // variant with fewer signals leaves the rest empty, so every variant fits one tidy table.
+  std::size_t raw_columns = 0;
+  for (const experiment& e : m.variants) raw_columns = std::max(raw_columns, e.motivation.size());
+  std::string intrinsic_header = "variant,seed,step,event,reward";
+  for (std::size_t i = 0; i < raw_columns; ++i) fmt::format_to(std::back_inserter(intrinsic_header), ",raw_{}", i);
+  write_file_atomically(dir / "intrinsic.csv", [&](const content_sink& sink) {
+    long_csv(sink, m, results, intrinsic_header, [](const run_result& r) -> const auto& { return r.intrinsic; },
+             [raw_columns](fmt::memory_buffer& out, const run_result& r, const intrinsic_row& x) {
+               fmt::format_to(std::back_inserter(out), FMT_COMPILE("{},{},{}"), x.step, event_name(r, x.event),
+                              x.reward);
+               const auto row = static_cast<std::size_t>(&x - r.intrinsic.data());
+               for (std::size_t i = 0; i < raw_columns; ++i) {
+                 if (i < r.signal_count) {
+                   fmt::format_to(std::back_inserter(out), FMT_COMPILE(",{}"), r.intrinsic_raw[row * r.signal_count + i]);
+                 } else {
+                   out.push_back(',');
+                 }
+               }
+             });
+  });
+  write_file_atomically(dir / "evaluation.csv", [&](const content_sink& sink) {
+    long_csv(sink, m, results, "variant,seed,step,event,steps,achieved",
+             [](const run_result& r) -> const auto& { return r.evaluation; },
+             [](fmt::memory_buffer& out, const run_result& r, const evaluation_row& x) {
+               fmt::format_to(std::back_inserter(out), FMT_COMPILE("{},{},{},{}"), x.step, event_name(r, x.event),
+                              x.steps, x.achieved ? 1 : 0);
+             });
+  });
 
   std::string runs = "variant,seed,status,reason,seconds\n";
   for (const run_result& r : results) {
@@ -228,6 +238,7 @@ void write_run_directory(const std::filesystem::path& dir, const manifest& m, co
                                      {"compiler", info.compiler},
                                      {"command", info.command_line},
                                      {"started_at", info.started_at},
+                                     {"resumed_at", info.resumed_at},
                                      {"finished_at", utc_timestamp()},
                                      {"root_seed", m.root_seed},
                                      {"seeds", m.seeds},

@@ -1,5 +1,9 @@
+#include <imrl/runtime/combination.hpp>
 #include <imrl/runtime/loader.hpp>
+#include <imrl/runtime/run_store.hpp>
 #include <imrl/runtime/runner.hpp>
+
+#include "isolation.hpp"
 
 #include <imrl/random.hpp>
 
@@ -8,7 +12,10 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <exception>
+#include <functional>
 #include <mutex>
+#include <optional>
 #include <thread>
 
 namespace imrl::runtime {
@@ -22,14 +29,29 @@ constexpr std::int64_t progress_batch = 4096;
 class observation_buffer {
 public:
   explicit observation_buffer(std::size_t feature_count) : features_(feature_count) {}
-  observation hold(const observation& o, std::string_view env_id, std::int64_t step) {
+  /// `call` ("reset" or "step") produced `o`. Refuses a feature count other than the spec's and
+  /// a feature that is infinite or NaN.
+  observation hold(const observation& o, std::string_view env_id, const char* call, std::int64_t step) {
     if (o.features.size() != features_.size()) {
-      throw plugin_error(std::string(env_id), "step",
+      throw plugin_error(std::string(env_id), call,
                          fmt::format("returned {} features, but its spec declares {}", o.features.size(),
                                      features_.size()),
                          step);
     }
-    std::copy(o.features.begin(), o.features.end(), features_.begin());
+    // One test for the whole row, without a branch per feature; the tests are independent of each
+    // other (a running sum of x * 0 would chain a floating-point addition through every feature).
+    bool finite = true;
+    for (std::size_t i = 0; i < features_.size(); ++i) {
+      features_[i] = o.features[i];
+      finite &= std::isfinite(o.features[i]);
+    }
+    if (!finite) {
+      const auto bad = std::find_if(features_.begin(), features_.end(), [](double x) { return !std::isfinite(x); });
+      throw plugin_error(std::string(env_id), call,
+                         fmt::format("returned a non-finite observation (feature {} is {})", bad - features_.begin(),
+                                     *bad),
+                         step);
+    }
     return observation{o.state, features_};
   }
 
@@ -45,7 +67,7 @@ void check_finite(double value, std::string_view plugin_id, const char* call, co
 
 struct signal_instance {
   std::shared_ptr<motivation> signal;
-  double weight;
+  signal_combiner combiner;
   std::string_view id;
 };
 
@@ -68,7 +90,7 @@ run_components create_components(const experiment& exp, std::uint64_t seed) {
     const component& m = exp.motivation[i];
     c.signals.push_back({m.library->make_motivation(
                              m.params, motivation_context{spec, pred, derive_seed(motivation_seed, i)}),
-                         m.weight, m.plugin});
+                         signal_combiner(m.weight, m.normalize, m.decay), m.plugin});
   }
   return c;
 }
@@ -129,7 +151,7 @@ private:
     std::unique_ptr<policy> pi = guarded(learner_id, "make_policy", at_step, [&] { return agent.make_policy(request); });
     if (!pi) return; // nothing to evaluate (a skill not formed yet): every wanted event not achieved
     observation obs = buffer_.hold(guarded(env_id, "reset", at_step, [&] { return env_->reset(episode_seed); }),
-                                   env_id, at_step);
+                                   env_id, "reset", at_step);
     guarded(learner_id, "policy.begin_episode", at_step, [&] { pi->begin_episode(obs); });
     const action_id action_count = env_->spec().action_count;
     event_set pending = wanted;
@@ -146,7 +168,7 @@ private:
         pending.erase(e);
       });
       if (pending.empty() || r.terminated || r.truncated) return;
-      obs = buffer_.hold(r.obs, env_id, at_step);
+      obs = buffer_.hold(r.obs, env_id, "step", at_step);
     }
   }
 
@@ -157,13 +179,48 @@ private:
   std::vector<std::int32_t> first_; // per event: evaluation step of first occurrence, 0 if none yet
 };
 
-void train(const experiment& exp, std::uint64_t seed, run_result& result, std::atomic<std::int64_t>* counter) {
+/// Thrown out of train() when a stop is requested; run_one turns it into an interrupted result.
+struct run_stopped {};
+
+/// Ends a run that must stop: on request, or past its time limit.
+class run_watch {
+public:
+  run_watch(const run_limits& limits, std::int64_t total_steps)
+      : limits_(limits), total_steps_(total_steps), start_(std::chrono::steady_clock::now()) {}
+
+  /// Throws run_stopped, or user_error "run.timeout", when the run must end after `steps` steps.
+  void check(std::int64_t steps) const {
+    if (limits_.stop != nullptr && limits_.stop->load(std::memory_order_relaxed)) throw run_stopped{};
+    if (limits_.seconds <= 0.0) return;
+    const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
+    if (elapsed > limits_.seconds)
+      throw user_error("run.timeout", fmt::format("the run took longer than its time limit of {} s (--run-timeout) and "
+                                                  "was stopped after {} of {} steps",
+                                                  limits_.seconds, steps, total_steps_));
+  }
+
+private:
+  run_limits limits_;
+  std::int64_t total_steps_;
+  std::chrono::steady_clock::time_point start_;
+};
+
+void train(const experiment& exp, std::uint64_t seed, run_result& result, std::atomic<std::int64_t>* counter,
+           const run_watch& watch) {
   run_components c = create_components(exp, seed);
   const environment_spec& spec = c.env->spec();
   const std::string_view env_id = exp.environment.plugin;
   const std::string_view learner_id = exp.learner.plugin;
   check_spec(spec, env_id);
   result.event_names = spec.events;
+  result.signal_count = c.signals.size();
+  std::vector<double> raw(c.signals.size()); // this step's raw reward of each signal
+  // Room for one salient event per step, up to a million rows, so that the rows of a run of that
+  // length are never copied to a larger vector; the pages of the room that no row reaches are never
+  // touched and cost no memory.
+  const auto expected_rows = static_cast<std::size_t>(std::min<std::int64_t>(exp.steps, std::int64_t{1} << 20));
+  result.intrinsic.reserve(expected_rows);
+  result.intrinsic_raw.reserve(expected_rows * c.signals.size());
   std::unique_ptr<evaluator> eval;
   if (exp.evaluation.enabled) eval = std::make_unique<evaluator>(exp, seed);
   if (eval) {
@@ -175,7 +232,7 @@ void train(const experiment& exp, std::uint64_t seed, run_result& result, std::a
   int current = 0;
   observation obs =
       buffers[current].hold(guarded(env_id, "reset", 0, [&] { return c.env->reset(derive_seed(seed, "environment")); }),
-                            env_id, 0);
+                            env_id, "reset", 0);
   guarded(learner_id, "begin_episode", 0, [&] { c.agent->begin_episode(obs); });
 
   episode_row episode{0, 0, 0, 0.0, 0.0};
@@ -189,37 +246,42 @@ void train(const experiment& exp, std::uint64_t seed, run_result& result, std::a
     }
     const step_result r = guarded(env_id, "step", t, [&] { return c.env->step(a); });
     check_finite(r.reward_ext, env_id, "step", "reward", t);
-    const observation next = buffers[1 - current].hold(r.obs, env_id, t);
+    const observation next = buffers[1 - current].hold(r.obs, env_id, "step", t);
 
     transition tr{obs, a, next, r.reward_ext, 0.0, r.events, r.terminated, r.truncated, t};
     double reward_int = 0.0;
-    for (signal_instance& s : c.signals) {
-      const double raw = guarded(s.id, "reward", t, [&] { return s.signal->reward(tr); });
-      check_finite(raw, s.id, "reward", "intrinsic reward", t);
-      reward_int += s.weight * raw;
+    for (std::size_t i = 0; i < c.signals.size(); ++i) {
+      signal_instance& s = c.signals[i];
+      raw[i] = guarded(s.id, "reward", t, [&] { return s.signal->reward(tr); });
+      check_finite(raw[i], s.id, "reward", "intrinsic reward", t);
+      reward_int += s.combiner.contribution(raw[i], t);
     }
     tr.reward_int = reward_int;
     guarded(learner_id, "observe", t, [&] { c.agent->observe(tr); });
 
-    r.events.for_each([&](event_id e) { result.intrinsic.push_back(intrinsic_row{t + 1, e, reward_int}); });
+    r.events.for_each([&](event_id e) {
+      result.intrinsic.push_back(intrinsic_row{t + 1, e, reward_int});
+      result.intrinsic_raw.insert(result.intrinsic_raw.end(), raw.begin(), raw.end());
+    });
     episode.return_ext += r.reward_ext;
     episode.return_int += reward_int;
     ++episode.steps;
     if (r.terminated || r.truncated) {
       result.episodes.push_back(episode);
       episode = episode_row{episode.episode + 1, t + 1, 0, 0.0, 0.0};
-      obs = buffers[current].hold(guarded(env_id, "reset", t, [&] { return c.env->reset(); }), env_id, t);
+      obs = buffers[current].hold(guarded(env_id, "reset", t, [&] { return c.env->reset(); }), env_id, "reset", t);
       guarded(learner_id, "begin_episode", t, [&] { c.agent->begin_episode(obs); });
     } else {
       obs = next;
       current = 1 - current;
     }
     if (eval && (t + 1) % exp.evaluation.every == 0) eval->evaluate(*c.agent, t + 1, evaluations++, result.evaluation);
-    if (counter && ++unreported == progress_batch) {
-      counter->fetch_add(unreported, std::memory_order_relaxed);
-      unreported = 0;
-    }
     result.steps_done = t + 1;
+    if (++unreported == progress_batch) {
+      if (counter) counter->fetch_add(unreported, std::memory_order_relaxed);
+      unreported = 0;
+      watch.check(t + 1);
+    }
   }
   if (episode.steps > 0) result.episodes.push_back(episode);
   if (counter) counter->fetch_add(unreported, std::memory_order_relaxed);
@@ -232,13 +294,17 @@ std::uint64_t run_seed(std::uint64_t root_seed, std::uint64_t seed_index) noexce
 }
 
 run_result run_one(const experiment& exp, std::uint64_t root_seed, std::uint64_t seed_index,
-                   std::atomic<std::int64_t>* steps_counter) {
+                   std::atomic<std::int64_t>* steps_counter, const run_limits& limits) {
   run_result result;
   result.seed = seed_index;
   const auto start = std::chrono::steady_clock::now();
   try {
-    train(exp, run_seed(root_seed, seed_index), result, steps_counter);
+    train(exp, run_seed(root_seed, seed_index), result, steps_counter, run_watch(limits, exp.steps));
     result.ok = true;
+  } catch (const run_stopped&) {
+    result = run_result{};
+    result.seed = seed_index;
+    result.interrupted = true;
   } catch (const std::exception& e) {
     result.ok = false;
     result.error = e.what();
@@ -251,28 +317,68 @@ std::vector<run_result> run_sweep(const manifest& m, const sweep_options& option
   const std::size_t per_variant = m.seeds.size();
   const std::size_t total = m.variants.size() * per_variant;
   std::vector<run_result> results(total);
-  std::atomic<std::size_t> next{0};
-  std::size_t done = 0;
-  std::mutex report_lock;
-
-  auto worker = [&] {
-    for (std::size_t i = next.fetch_add(1); i < total; i = next.fetch_add(1)) {
-      const std::size_t v = i / per_variant;
-      run_result r = run_one(m.variants[v], m.root_seed, m.seeds[i % per_variant], options.steps_counter);
-      r.variant_index = v;
-      results[i] = std::move(r);
-      std::lock_guard lock(report_lock);
-      ++done;
-      if (options.on_run_done) options.on_run_done(results[i], done, total);
+  std::vector<pending_run> pending;
+  for (std::size_t i = 0; i < total; ++i) {
+    const std::size_t v = i / per_variant;
+    const std::uint64_t seed = m.seeds[i % per_variant];
+    if (options.store != nullptr) {
+      if (std::optional<run_result> saved = options.store->load(m, v, seed)) {
+        results[i] = std::move(*saved);
+        continue;
+      }
     }
+    // Until it has run, a run is one that a stop leaves undone.
+    results[i].variant_index = v;
+    results[i].seed = seed;
+    results[i].interrupted = true;
+    pending.push_back({i, v, seed});
+  }
+
+  std::size_t done = total - pending.size();
+  std::mutex report_lock;
+  std::atomic<bool> halted{false}; // a run could not be saved: start no other
+  std::exception_ptr save_failure;
+  const auto finished = [&](std::size_t index, run_result&& r) {
+    if (!r.interrupted && options.store != nullptr) {
+      try {
+        options.store->save(m, r);
+      } catch (const user_error&) {
+        std::lock_guard lock(report_lock);
+        if (!save_failure) save_failure = std::current_exception();
+        halted = true;
+        return;
+      }
+    }
+    results[index] = std::move(r);
+    if (results[index].interrupted) return;
+    std::lock_guard lock(report_lock);
+    ++done;
+    if (options.on_run_done) options.on_run_done(results[index], done, total);
   };
+  const std::function<bool()> may_start = [&] {
+    return !halted.load() && (options.stop == nullptr || !options.stop->load());
+  };
+
   unsigned jobs = options.jobs != 0 ? options.jobs : std::max(1U, std::thread::hardware_concurrency());
-  jobs = static_cast<unsigned>(std::min<std::size_t>(jobs, std::max<std::size_t>(total, 1)));
-  {
+  jobs = static_cast<unsigned>(std::min<std::size_t>(jobs, std::max<std::size_t>(pending.size(), 1)));
+  if (options.isolate) {
+    run_isolated(m, pending, jobs, options, may_start, finished);
+  } else {
+    std::atomic<std::size_t> next{0};
+    auto worker = [&] {
+      for (std::size_t k = next.fetch_add(1); k < pending.size() && may_start(); k = next.fetch_add(1)) {
+        const pending_run& p = pending[k];
+        run_result r = run_one(m.variants[p.variant_index], m.root_seed, p.seed, options.steps_counter,
+                               run_limits{options.stop, options.run_timeout});
+        r.variant_index = p.variant_index;
+        finished(p.index, std::move(r));
+      }
+    };
     std::vector<std::jthread> pool;
     for (unsigned j = 1; j < jobs; ++j) pool.emplace_back(worker);
     worker();
   }
+  if (save_failure) std::rethrow_exception(save_failure);
   return results;
 }
 

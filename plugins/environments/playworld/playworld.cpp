@@ -15,8 +15,8 @@ namespace {
 constexpr const char* direction_choices = "north|east|south|west";
 
 // The room sizes are capped so that the state table stays small enough for tabular learners
-// (24 * 32 * 32 + 8 = 24,584 states at the cap).
-constexpr double max_room_side = 32;
+// (24 * 64 * 64 + 8 = 98,312 states at the cap).
+constexpr double max_room_side = 64;
 
 const std::array<param_spec, 18> schema{{
     {"room_width", param_type::integer, "5", 2, max_room_side, "", "cells",
@@ -153,28 +153,15 @@ void check_inside(const playworld_config& c, wall_place place, const char* offse
            " wall the offset must be in [0, " + std::to_string(length - 1) + "]");
 }
 
-/// A robot's pose: where it stands and where it looks.
-struct pose {
-  std::int32_t x; ///< column across both rooms
-  std::int32_t y;
-  direction facing;
-  friend bool operator==(const pose&, const pose&) = default;
-};
-
-/// Everything that makes up a state.
-struct situation {
-  pose at;
-  bool light;
-  bool door_open;
-};
-
 enum class region : std::uint8_t { left_room, doorway, right_room };
 
 enum object : std::uint8_t { light_panel, door_panel, door, charger, object_count };
 
-/// The geometry and the rules of one configuration; used once, to fill the tables. Columns 0 ..
-/// W-1 are the left room, column W is the wall with the doorway at door_row, columns W+1 .. 2W are
-/// the right room.
+} // namespace
+
+/// The geometry and the rules of one configuration, applied on every step. Columns 0 .. W-1 are
+/// the left room, column W is the wall with the doorway at door_row, columns W+1 .. 2W are the
+/// right room.
 class world_rules {
 public:
   explicit world_rules(const playworld_config& c)
@@ -201,33 +188,6 @@ public:
     }
     const state_id place = s.at.x == w ? 0 : 1 + s.at.y * w + (s.at.x - w - 1);
     return left_room_states_ + (place * 4 + heading) * 2 + s.light;
-  }
-
-  [[nodiscard]] situation decode(state_id id) const {
-    const std::int32_t w = c_.room_width;
-    situation s{};
-    if (id < left_room_states_) {
-      s.door_open = id % 2 != 0;
-      s.light = (id / 2) % 2 != 0;
-      s.at.facing = static_cast<direction>((id / 4) % 4);
-      const auto cell = static_cast<std::int32_t>(id / 16);
-      s.at.x = cell % w;
-      s.at.y = cell / w;
-      return s;
-    }
-    const state_id rest = id - left_room_states_;
-    s.door_open = true;
-    s.light = rest % 2 != 0;
-    s.at.facing = static_cast<direction>((rest / 2) % 4);
-    const auto place = static_cast<std::int32_t>(rest / 8);
-    if (place == 0) {
-      s.at.x = w;
-      s.at.y = c_.door_row;
-    } else {
-      s.at.x = w + 1 + (place - 1) % w;
-      s.at.y = (place - 1) / w;
-    }
-    return s;
   }
 
   /// Bit o set when object o is visible in s.
@@ -349,6 +309,8 @@ private:
   pose door_front_right_;
 };
 
+namespace {
+
 environment_spec make_spec(const playworld_config& c, state_id state_count) {
   environment_spec spec;
   spec.state_count = state_count;
@@ -429,36 +391,33 @@ playworld_config config_from_json(const nlohmann::json& params) {
   return c;
 }
 
-playworld_environment::playworld_environment(const playworld_config& config) : config_(config) {
-  const world_rules rules(config);
-  const state_id count = rules.state_count();
-  spec_ = make_spec(config, count);
-  outcomes_.resize(static_cast<std::size_t>(count * action_count));
-  state_features_.resize(static_cast<std::size_t>(count) * situation_features);
-  for (state_id s = 0; s < count; ++s) {
-    const situation now = rules.decode(s);
-    for (action_id a = 0; a < action_count; ++a) {
-      const auto [next, events] = rules.apply(now, a);
-      outcomes_[static_cast<std::size_t>(s * action_count + a)] = {
-          static_cast<std::int32_t>(rules.encode(next)), events};
-    }
-    const std::uint8_t seen = rules.visible(now);
-    double* row = &state_features_[static_cast<std::size_t>(s) * situation_features];
-    row[feature_x] = now.at.x;
-    row[feature_y] = now.at.y;
-    row[feature_heading] = static_cast<double>(now.at.facing);
-    row[feature_light] = now.light ? 1.0 : 0.0;
-    row[feature_door] = now.door_open ? 1.0 : 0.0;
-    for (std::size_t o = 0; o < object_count; ++o)
-      row[feature_light_panel_visible + o] = ((seen >> o) & 1U) != 0 ? 1.0 : 0.0;
-  }
+playworld_environment::playworld_environment(const playworld_config& config)
+    : config_(config), rules_(std::make_unique<const world_rules>(config)),
+      spec_(make_spec(config, rules_->state_count())) {}
+
+playworld_environment::~playworld_environment() = default;
+
+observation playworld_environment::enter(const situation& next, bool alarm, bool bell_rang) noexcept {
+  // From `next`, not from now_ just stored: reading back a struct just written stalls the load.
+  now_ = next;
+  state_ = rules_->encode(next);
+  const std::uint8_t seen = rules_->visible(next);
+  features_[feature_x] = next.at.x;
+  features_[feature_y] = next.at.y;
+  features_[feature_heading] = static_cast<double>(next.at.facing);
+  features_[feature_light] = next.light ? 1.0 : 0.0;
+  features_[feature_door] = next.door_open ? 1.0 : 0.0;
+  for (std::size_t o = 0; o < object_count; ++o)
+    features_[feature_light_panel_visible + o] = ((seen >> o) & 1U) != 0 ? 1.0 : 0.0;
+  features_[feature_alarm_sound] = alarm ? 1.0 : 0.0;
+  features_[feature_bell_sound] = bell_rang ? 1.0 : 0.0;
+  return observation{state_, features_};
 }
 
 observation playworld_environment::reset(std::optional<std::uint64_t> seed) {
   if (seed) rng_.reseed(*seed);
   const std::int64_t cells = std::int64_t{config_.room_width} * config_.room_height;
-  // A left-room state with the light off and the door closed is 4 * (cell * 4 + heading) in the
-  // encoding of world_rules, so one uniform draw picks cell and heading together.
+  // One uniform draw picks the cell and the heading together.
   std::int64_t cell_and_heading = 0;
   if (config_.start == start_mode::left_room) {
     cell_and_heading = static_cast<std::int64_t>(rng_.below(static_cast<std::uint64_t>(4 * cells)));
@@ -466,33 +425,27 @@ observation playworld_environment::reset(std::optional<std::uint64_t> seed) {
     const std::int64_t cell = std::int64_t{config_.start_y} * config_.room_width + config_.start_x;
     cell_and_heading = cell * 4 + static_cast<std::int64_t>(config_.start_heading);
   }
-  state_ = 4 * cell_and_heading;
+  const auto cell = static_cast<std::int32_t>(cell_and_heading / 4);
+  const situation start{pose{cell % config_.room_width, cell / config_.room_width,
+                             static_cast<direction>(cell_and_heading % 4)},
+                        false, false};
   episode_steps_ = 0;
   phase_ = phase::running;
-  std::copy_n(&state_features_[static_cast<std::size_t>(state_) * situation_features],
-              situation_features, features_.begin());
-  features_[feature_alarm_sound] = 0.0;
-  features_[feature_bell_sound] = 0.0;
-  return observation{state_, features_};
+  return enter(start, false, false);
 }
 
 step_result playworld_environment::step(action_id action) {
   if (phase_ != phase::running) throw_not_running();
   if (action < 0 || action >= action_count) throw_invalid_action(action);
-  const outcome& o = outcomes_[static_cast<std::size_t>(state_ * action_count + action)];
-  state_ = o.next;
+  const auto [next, events] = rules_->apply(now_, action);
   ++episode_steps_;
 
   step_result result;
-  result.events = event_set{o.events};
+  result.events = event_set{events};
   const bool charged = result.events.contains(bell);
   result.reward_ext = charged ? config_.cost_of_living + config_.charge_reward
                               : config_.cost_of_living;
-  std::copy_n(&state_features_[static_cast<std::size_t>(state_) * situation_features],
-              situation_features, features_.begin());
-  features_[feature_alarm_sound] = result.events.contains(door_open) ? 1.0 : 0.0;
-  features_[feature_bell_sound] = charged ? 1.0 : 0.0;
-  result.obs = observation{state_, features_};
+  result.obs = enter(next, result.events.contains(door_open), charged);
   if (episode_steps_ >= config_.kidnap_period) {
     result.truncated = true;
     phase_ = phase::kidnapped;

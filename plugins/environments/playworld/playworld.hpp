@@ -9,8 +9,8 @@
 #include <array>
 #include <cstddef>
 #include <cstdint>
+#include <memory>
 #include <optional>
-#include <vector>
 
 namespace imrl::playworld {
 
@@ -62,9 +62,28 @@ struct playworld_config {
 /// outside its room or on the door, two panels in one place, a start outside the left room).
 [[nodiscard]] playworld_config config_from_json(const nlohmann::json& params);
 
-/// The world itself. Every transition is precomputed at construction into a table indexed by state
-/// and action, so step() is a table lookup, a copy of the feature row and the kidnap counter; it
-/// never allocates.
+/// A robot's pose: where it stands and where it looks.
+struct pose {
+  std::int32_t x; ///< column across both rooms
+  std::int32_t y;
+  direction facing;
+  friend bool operator==(const pose&, const pose&) = default;
+};
+
+/// Everything that makes up a state.
+struct situation {
+  pose at;
+  bool light;
+  bool door_open;
+};
+
+/// The geometry and the rules of one configuration (playworld.cpp).
+class world_rules;
+
+/// The world itself. step() applies the rules to the current situation and encodes the result:
+/// a few dozen instructions, no table and no allocation, so creating a world costs the same
+/// whatever its size (a table of every transition would cost a page fault per few dozen states
+/// to fill, for states a short run never visits).
 class playworld_environment final : public environment {
 public:
   static constexpr action_id forward = 0;
@@ -100,6 +119,9 @@ public:
 
   /// Expects a config that config_from_json accepted.
   explicit playworld_environment(const playworld_config& config);
+  ~playworld_environment() override;
+  playworld_environment(const playworld_environment&) = delete;
+  playworld_environment& operator=(const playworld_environment&) = delete;
 
   [[nodiscard]] const environment_spec& spec() const noexcept override { return spec_; }
   observation reset(std::optional<std::uint64_t> seed = std::nullopt) override;
@@ -108,22 +130,16 @@ public:
 private:
   enum class phase : std::uint8_t { before_reset, running, kidnapped };
 
-  /// One cell of the transition table.
-  struct outcome {
-    std::int32_t next;   ///< the next state id
-    std::uint8_t events; ///< event_set bits
-  };
-
-  /// Features without the two sounds, as stored per state.
-  static constexpr std::size_t situation_features = feature_alarm_sound;
-
+  /// Moves the robot into `next`: sets now_, state_ and the features; the sounds are those of the
+  /// step that led there.
+  observation enter(const situation& next, bool alarm, bool bell_rang) noexcept;
   [[noreturn]] void throw_not_running() const;
   [[noreturn]] static void throw_invalid_action(action_id action);
 
   playworld_config config_;
+  std::unique_ptr<const world_rules> rules_;
   environment_spec spec_;
-  std::vector<outcome> outcomes_;        ///< [state * action_count + action]
-  std::vector<double> state_features_;   ///< [state * situation_features + feature]
+  situation now_{};
   state_id state_ = 0;
   std::int64_t episode_steps_ = 0;
   phase phase_ = phase::before_reset;

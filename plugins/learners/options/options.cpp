@@ -139,6 +139,9 @@ options_learner::options_learner(const options_config& config, const environment
   if (state_count_ <= 0)
     throw std::invalid_argument("imrl/options-v1 is tabular and needs an environment with at least one "
                                 "state (state_count is " + std::to_string(state_count_) + ").");
+  if (state_count_ >= state_id{std::numeric_limits<std::uint32_t>::max()})
+    throw std::invalid_argument("imrl/options-v1 is tabular and supports fewer than 2^32 - 1 states (state_count "
+                                "is " + std::to_string(state_count_) + ").");
   if (action_count_ <= 0)
     throw std::invalid_argument("imrl/options-v1 needs an environment with at least one action "
                                 "(action_count is " + std::to_string(action_count_) + ").");
@@ -147,13 +150,20 @@ options_learner::options_learner(const options_config& config, const environment
                                 " salient events; the environment declares " +
                                 std::to_string(env.events.size()) + ".");
   columns_ = static_cast<std::size_t>(action_count_) + static_cast<std::size_t>(event_count_);
-  const auto states = static_cast<std::size_t>(state_count_);
-  q_behavior_.assign(states * columns_, config_.initial_option_behavior_value);
-  for (std::size_t s = 0; s < states; ++s)
-    std::fill_n(q_behavior_.begin() + static_cast<std::ptrdiff_t>(s * columns_), action_count_,
-                config_.initial_behavior_value);
+  stride_ = slot(event_count_);
+  // Chunks of about 64 KiB and at least one row: small enough that a run stores little more than
+  // the states it sees, large enough that a chunk is rarely allocated.
+  const std::size_t row_bytes = stride_ * sizeof(double);
+  rows_per_chunk_log2_ = row_bytes >= 65536 ? 0U : static_cast<unsigned>(std::bit_width(65536 / row_bytes) - 1);
+
+  pristine_.assign(stride_, config_.initial_option_value);
+  std::fill_n(pristine_.begin(), action_count_, config_.initial_behavior_value);
+  std::fill(pristine_.begin() + action_count_, pristine_.begin() + static_cast<std::ptrdiff_t>(columns_),
+            config_.initial_option_behavior_value);
   // No option is available anywhere yet, so each state's best behaviour value is a primitive's.
-  behavior_value_.assign(states, config_.initial_behavior_value);
+  pristine_[columns_] = config_.initial_behavior_value;
+  for (event_id e = 0; e < event_count_; ++e) pristine_[slot(e) + columns_ + 1] = 0.0;
+  row_of_.assign(static_cast<std::size_t>(state_count_), 0);
   options_.resize(static_cast<std::size_t>(event_count_));
 }
 
@@ -161,6 +171,32 @@ void options_learner::check_state(state_id s, const char* call) const {
   if (s < 0 || s >= state_count_)
     throw std::invalid_argument(std::string("imrl/options-v1 ") + call + ": state " + std::to_string(s) +
                                 " is outside [0, " + std::to_string(state_count_) + ").");
+}
+
+void options_learner::check_range(state_id s) const {
+  if (s < 0 || s >= state_count_)
+    throw std::out_of_range("imrl/options-v1: state " + std::to_string(s) + " is outside [0, " +
+                            std::to_string(state_count_) + ").");
+}
+
+std::uint32_t options_learner::store(state_id s) {
+  std::uint32_t& stored_plus_one = row_of_[static_cast<std::size_t>(s)];
+  if (stored_plus_one != 0) return stored_plus_one - 1;
+  const std::uint32_t r = rows_++;
+  if ((r >> rows_per_chunk_log2_) == chunks_.size())
+    chunks_.push_back(std::make_unique_for_overwrite<double[]>(stride_ << rows_per_chunk_log2_));
+  std::copy(pristine_.begin(), pristine_.end(), row_at(r));
+  flags_.emplace_back();
+  existing_.for_each([&](event_id e) {
+    option_model& o = option(e);
+    o.probability.resize(std::size_t{rows_} * o.terminations.size(), 0.0);
+  });
+  stored_plus_one = r + 1;
+  return r;
+}
+
+std::size_t options_learner::termination_index(const option_model& o, state_id s) noexcept {
+  return static_cast<std::size_t>(std::find(o.terminations.begin(), o.terminations.end(), s) - o.terminations.begin());
 }
 
 void options_learner::begin_episode(const observation& first) {
@@ -190,188 +226,195 @@ void options_learner::observe(const transition& t) {
     throw std::invalid_argument("imrl/options-v1 observe: the step reports an event outside the "
                                 "environment's catalogue of " + std::to_string(event_count_) + " events.");
 
+  // Both rows are stored before any is read, so the references below stay valid for the step.
+  const std::uint32_t s_row = store(s);
+  const std::uint32_t next_row = store(next);
+  double* here = row_at(s_row);
+  const double* there = row_at(next_row);
+  state_flags& here_flags = flags_[s_row];
+  const state_flags& there_flags = flags_[next_row];
+
   // Whether a_t was greedy for an option is a property of the policy that could have chosen it,
   // so it is judged before this step changes any value, initiation set or option.
   const event_set before = existing_;
+  const std::uint64_t available_before = here_flags.available;
   std::uint64_t greedy = 0;
   before.for_each([&](event_id e) {
     std::uint64_t asked = bit(e);
-    if (is_greedy(e, s, a, asked)) greedy |= bit(e);
+    if (is_greedy(e, here, available_before, a, asked)) greedy |= bit(e);
   });
 
   // Step 1: options for events seen for the first time; new termination states for known ones.
   t.events.for_each([&](event_id e) {
     if (!existing_.contains(e))
-      create_option(e, s, next, t.step);
-    else if (option(e).termination_slot[static_cast<std::size_t>(next)] < 0)
-      add_termination(option(e), next);
+      create_option(e, s_row, next_row, next, t.step);
+    else if ((there_flags.ends & bit(e)) == 0)
+      add_termination(e, next_row, next);
   });
 
   // Beyond a terminated step nothing has value; a truncated one bootstraps as usual.
   const double continuation = t.terminated ? 0.0 : 1.0;
-  const auto si = static_cast<std::size_t>(s);
-  const auto ni = static_cast<std::size_t>(next);
 
   // Step 2: initiation sets grow backwards; models learn from steps their policy would take.
   before.for_each([&](event_id e) {
-    option_tables& o = option(e);
-    const bool next_starts = o.initiation[ni] != 0;
-    const bool next_ends = o.termination_slot[ni] >= 0;
-    if (o.initiation[si] == 0 && (next_starts || (config_.initiation_from_termination && next_ends))) {
-      o.initiation[si] = 1;
+    option_model& o = option(e);
+    const bool next_starts = (there_flags.available & bit(e)) != 0;
+    const bool next_ends = (there_flags.ends & bit(e)) != 0;
+    if ((here_flags.available & bit(e)) == 0 &&
+        (next_starts || (config_.initiation_from_termination && next_ends))) {
+      here_flags.available |= bit(e);
       ++o.initiation_size;
     }
-    if ((greedy & bit(e)) != 0) update_model(o, s, next, t.reward_ext, continuation);
+    if ((greedy & bit(e)) != 0) update_model(e, s_row, next_row, next, t.reward_ext, continuation);
   });
 
   // Step 3: behaviour values. Every max on a right-hand side reads the values as they stood before
   // this step (the cached row maxima), so the order of the updates below does not matter.
-  double& q_sa = q_behavior_[row(s) + static_cast<std::size_t>(a)];
-  q_sa += config_.alpha *
-          (t.reward_ext + t.reward_int + config_.gamma * continuation * behavior_value_[ni] - q_sa);
-  existing_.for_each([&](event_id e) {
-    const option_tables& o = option(e);
-    if (o.initiation[si] == 0) return;
+  double& q_sa = here[a];
+  q_sa += config_.alpha * (t.reward_ext + t.reward_int + config_.gamma * continuation * there[columns_] - q_sa);
+  event_set(existing_.bits() & here_flags.available).for_each([&](event_id e) {
+    const option_model& o = option(e);
     const std::size_t k_count = o.terminations.size();
-    const double* p = o.probability.data() + si * k_count;
-    double target = o.reward[si];
-    for (std::size_t k = 0; k < k_count; ++k)
-      target += p[k] * behavior_value_[static_cast<std::size_t>(o.terminations[k])];
-    double& q_so = q_behavior_[row(s) + column_of_option(e)];
+    const double* p = o.probability.data() + std::size_t{s_row} * k_count;
+    double target = here[slot(e) + columns_ + 1];
+    for (std::size_t k = 0; k < k_count; ++k) target += p[k] * row_at(o.termination_rows[k])[columns_];
+    double& q_so = here[column_of_option(e)];
     q_so += config_.alpha * (target - q_so);
   });
 
   // Step 4: option policies, by intra-option Q-learning, for every option.
-  existing_.for_each([&](event_id e) { update_option_policy(e, s, a, next, t.reward_ext, continuation); });
+  update_option_policies(s_row, next_row, a, t.reward_ext, continuation);
 
-  refresh_values(s);
+  refresh_values(s_row);
   ++steps_;
 }
 
-void options_learner::create_option(event_id e, state_id s, state_id next, std::int64_t step) {
-  const auto states = static_cast<std::size_t>(state_count_);
-  option_tables& o = option(e);
+void options_learner::create_option(event_id e, std::uint32_t s_row, std::uint32_t next_row, state_id next,
+                                    std::int64_t step) {
+  // Its values in every row are still the initial ones: nothing writes an option's slot before
+  // the option exists.
+  option_model& o = option(e);
   o.created_at_step = step;
-  o.initiation.assign(states, 0);
-  o.initiation[static_cast<std::size_t>(s)] = 1;
+  flags_[s_row].available |= bit(e);
   o.initiation_size = 1;
   o.terminations.assign(1, next);
-  o.termination_slot.assign(states, -1);
-  o.termination_slot[static_cast<std::size_t>(next)] = 0;
-  o.probability.assign(states, 0.0);
-  o.reward.assign(states, 0.0);
-  o.q.assign(states * columns_, config_.initial_option_value);
-  o.value.assign(states, config_.initial_option_value);
+  o.termination_rows.assign(1, next_row);
+  if (callee_rows_.empty()) {
+    callee_rows_.resize(1);
+    callee_ends_.resize(1);
+  }
+  flags_[next_row].ends |= bit(e);
+  o.probability.assign(rows_, 0.0);
   existing_.insert(e);
 }
 
-void options_learner::add_termination(option_tables& o, state_id x) {
+void options_learner::add_termination(event_id e, std::uint32_t x_row, state_id x) {
+  option_model& o = option(e);
   const std::size_t old_count = o.terminations.size();
   const std::size_t new_count = old_count + 1;
-  std::vector<double> grown(static_cast<std::size_t>(state_count_) * new_count, 0.0);
-  for (std::size_t s = 0; s < static_cast<std::size_t>(state_count_); ++s)
-    std::copy_n(o.probability.begin() + static_cast<std::ptrdiff_t>(s * old_count), old_count,
-                grown.begin() + static_cast<std::ptrdiff_t>(s * new_count));
+  std::vector<double> grown(std::size_t{rows_} * new_count, 0.0);
+  for (std::size_t r = 0; r < rows_; ++r)
+    std::copy_n(o.probability.begin() + static_cast<std::ptrdiff_t>(r * old_count), old_count,
+                grown.begin() + static_cast<std::ptrdiff_t>(r * new_count));
   o.probability.swap(grown);
-  o.termination_slot[static_cast<std::size_t>(x)] = static_cast<std::int32_t>(old_count);
+  flags_[x_row].ends |= bit(e);
   o.terminations.push_back(x);
+  o.termination_rows.push_back(x_row);
+  callee_rows_.resize(std::max(callee_rows_.size(), new_count));
+  callee_ends_.resize(std::max(callee_ends_.size(), new_count));
 }
 
-void options_learner::update_model(option_tables& o, state_id s, state_id next, double reward_ext,
-                                   double continuation) noexcept {
+void options_learner::update_model(event_id e, std::uint32_t s_row, std::uint32_t next_row, state_id next,
+                                   double reward_ext, double continuation) noexcept {
   const double alpha = config_.alpha;
   const double gamma = config_.gamma;
+  option_model& o = option(e);
   const std::size_t k_count = o.terminations.size();
-  const auto si = static_cast<std::size_t>(s);
-  const auto ni = static_cast<std::size_t>(next);
-  double* p = o.probability.data() + si * k_count;
-  const std::int32_t slot = o.termination_slot[ni];
-  if (slot >= 0) {
+  double* p = o.probability.data() + std::size_t{s_row} * k_count;
+  double& reward = row_at(s_row)[slot(e) + columns_ + 1];
+  if ((flags_[next_row].ends & bit(e)) != 0) {
     // beta(s_t+1) = 1: the option ends here, so the model is gamma on this state and nothing else.
-    for (std::size_t k = 0; k < k_count; ++k)
-      p[k] += alpha * ((k == static_cast<std::size_t>(slot) ? gamma : 0.0) - p[k]);
-    o.reward[si] += alpha * (reward_ext - o.reward[si]);
+    const std::size_t hit = termination_index(o, next);
+    for (std::size_t k = 0; k < k_count; ++k) p[k] += alpha * ((k == hit ? gamma : 0.0) - p[k]);
+    reward += alpha * (reward_ext - reward);
   } else {
     // Element-wise, so reading and writing the same row (s_t+1 = s_t) is correct.
-    const double* p_next = o.probability.data() + ni * k_count;
+    const double* p_next = o.probability.data() + std::size_t{next_row} * k_count;
     for (std::size_t k = 0; k < k_count; ++k) p[k] += alpha * (gamma * continuation * p_next[k] - p[k]);
-    o.reward[si] += alpha * (reward_ext + gamma * continuation * o.reward[ni] - o.reward[si]);
+    reward += alpha * (reward_ext + gamma * continuation * row_at(next_row)[slot(e) + columns_ + 1] - reward);
   }
   ++o.model_updates;
 }
 
-void options_learner::update_option_policy(event_id e, state_id s, action_id a, state_id next,
-                                           double reward_ext, double continuation) noexcept {
+void options_learner::update_option_policies(std::uint32_t s_row, std::uint32_t next_row, action_id a,
+                                             double reward_ext, double continuation) noexcept {
   const double alpha = config_.alpha;
   const double gamma = config_.gamma;
   const double tv = config_.terminal_value;
   const bool extrinsic = config_.option_extrinsic_reward;
-  option_tables& o = option(e);
-  const auto si = static_cast<std::size_t>(s);
-  const auto ni = static_cast<std::size_t>(next);
-  double* q = o.q.data() + row(s);
+  double* here = row_at(s_row);
+  const double* there = row_at(next_row);
+  const std::uint64_t ends_next = flags_[next_row].ends;
 
   // Primitive a_t: terminal value on reaching a termination state, else o's own best value there.
-  const double beyond = o.termination_slot[ni] >= 0 ? tv : continuation * o.value[ni];
-  q[a] += alpha * ((extrinsic ? reward_ext : 0.0) + gamma * beyond - q[a]);
+  existing_.for_each([&](event_id e) {
+    const double beyond = (ends_next & bit(e)) != 0 ? tv : continuation * there[slot(e) + columns_];
+    double& q_a = here[slot(e) + static_cast<std::size_t>(a)];
+    q_a += alpha * ((extrinsic ? reward_ext : 0.0) + gamma * beyond - q_a);
+  });
 
-  // Calls of other options available in s_t, through the callee's model (already discounted).
-  existing_.for_each([&](event_id callee) {
-    if (callee == e) return;
-    const option_tables& c = option(callee);
-    if (c.initiation[si] == 0) return;
+  // Calls of the options available in s_t, through the callee's model (already discounted), by
+  // every other option. No update here reads a value another one writes, so callee by callee is
+  // the same as caller by caller.
+  event_set(existing_.bits() & flags_[s_row].available).for_each([&](event_id callee) {
+    const option_model& c = option(callee);
     const std::size_t k_count = c.terminations.size();
-    const double* p = c.probability.data() + si * k_count;
-    double target = extrinsic ? c.reward[si] : 0.0;
+    const double* p = c.probability.data() + std::size_t{s_row} * k_count;
     for (std::size_t k = 0; k < k_count; ++k) {
-      const auto x = static_cast<std::size_t>(c.terminations[k]);
-      target += p[k] * (o.termination_slot[x] >= 0 ? tv : o.value[x]);
+      callee_rows_[k] = row_at(c.termination_rows[k]);
+      callee_ends_[k] = flags_[c.termination_rows[k]].ends;
     }
-    double& q_call = q[column_of_option(callee)];
-    q_call += alpha * (target - q_call);
+    const double start = extrinsic ? here[slot(callee) + columns_ + 1] : 0.0;
+    const std::size_t call = column_of_option(callee);
+    event_set(existing_.bits() & ~bit(callee)).for_each([&](event_id e) {
+      const std::size_t own_value = slot(e) + columns_;
+      double target = start;
+      for (std::size_t k = 0; k < k_count; ++k)
+        target += p[k] * ((callee_ends_[k] & bit(e)) != 0 ? tv : callee_rows_[k][own_value]);
+      double& q_call = here[slot(e) + call];
+      q_call += alpha * (target - q_call);
+    });
   });
 }
 
-void options_learner::refresh_values(state_id s) noexcept {
-  const auto si = static_cast<std::size_t>(s);
-  const std::uint64_t available = available_at(s);
+void options_learner::refresh_values(std::uint32_t s_row) noexcept {
+  double* here = row_at(s_row);
+  const std::uint64_t available = flags_[s_row].available;
   const auto row_max = [&](const double* values, std::uint64_t options) {
     double best = values[0];
     for (action_id a = 1; a < action_count_; ++a) best = std::max(best, values[a]);
     event_set(options).for_each([&](event_id e) { best = std::max(best, values[column_of_option(e)]); });
     return best;
   };
-  behavior_value_[si] = row_max(q_behavior_.data() + row(s), available);
-  existing_.for_each([&](event_id e) {
-    option_tables& o = option(e);
-    o.value[si] = row_max(o.q.data() + row(s), available & ~bit(e));
-  });
-}
-
-std::uint64_t options_learner::available_at(state_id s) const noexcept {
-  std::uint64_t available = 0;
-  existing_.for_each([&](event_id e) {
-    if (option(e).initiation[static_cast<std::size_t>(s)] != 0) available |= bit(e);
-  });
-  return available;
+  here[columns_] = row_max(here, available);
+  existing_.for_each([&](event_id e) { here[slot(e) + columns_] = row_max(here + slot(e), available & ~bit(e)); });
 }
 
 bool options_learner::continues(event_id e, state_id s) const noexcept {
-  const option_tables& o = option(e);
-  const auto si = static_cast<std::size_t>(s);
-  return o.termination_slot[si] < 0 && o.initiation[si] != 0;
+  const state_flags f = flags(s);
+  return (f.ends & bit(e)) == 0 && (f.available & bit(e)) != 0;
 }
 
-bool options_learner::is_greedy(event_id e, state_id s, action_id a, std::uint64_t& asked) const noexcept {
-  const option_tables& o = option(e);
-  const double best = o.value[static_cast<std::size_t>(s)];
-  const double* q = o.q.data() + row(s);
+bool options_learner::is_greedy(event_id e, const double* row, std::uint64_t available, action_id a,
+                                std::uint64_t& asked) const noexcept {
+  const double* q = row + slot(e);
+  const double best = q[columns_];
   if (q[a] == best) return true;
-  for (std::uint64_t b = available_at(s) & ~asked; b != 0; b &= b - 1) {
+  for (std::uint64_t b = available & ~asked; b != 0; b &= b - 1) {
     const auto callee = static_cast<event_id>(std::countr_zero(b));
     if (q[column_of_option(callee)] != best || (asked & bit(callee)) != 0) continue;
     asked |= bit(callee);
-    if (is_greedy(callee, s, a, asked)) return true;
+    if (is_greedy(callee, row, available, a, asked)) return true;
   }
   return false;
 }
@@ -404,9 +447,10 @@ void options_learner::end_finished(execution_stack& stack, state_id s, int first
 }
 
 action_id options_learner::descend(execution_stack& stack, state_id s, rng& random) const noexcept {
+  const double* row = values(s);
+  const std::uint64_t available = available_at(s);
   for (;;) {
-    const option_tables& o = option(stack.top());
-    const std::size_t c = pick_greedy(o.q.data() + row(s), available_at(s) & ~stack.members(), random);
+    const std::size_t c = pick_greedy(row + slot(stack.top()), available & ~stack.members(), random);
     if (c < static_cast<std::size_t>(action_count_)) return static_cast<action_id>(c);
     stack.push(static_cast<event_id>(c - static_cast<std::size_t>(action_count_)));
   }
@@ -421,7 +465,7 @@ options_learner::decision options_learner::behave(execution_stack& stack, state_
   }
   decision d;
   if (stack.empty()) {
-    const std::size_t c = pick_greedy(q_behavior_.data() + row(s), available_at(s), random);
+    const std::size_t c = pick_greedy(values(s), available_at(s), random);
     if (c < static_cast<std::size_t>(action_count_)) {
       d.action = static_cast<action_id>(c);
       return d;
@@ -454,7 +498,7 @@ std::unique_ptr<policy> options_learner::make_policy(const policy_request& reque
 nlohmann::json options_learner::report() const {
   nlohmann::json options = nlohmann::json::array();
   existing_.for_each([&](event_id e) {
-    const option_tables& o = option(e);
+    const option_model& o = option(e);
     options.push_back({{"event", env_.events[static_cast<std::size_t>(e)]},
                        {"event_id", e},
                        {"created_at_step", o.created_at_step},
@@ -469,30 +513,50 @@ nlohmann::json options_learner::report() const {
 // ---------------------------------------------------------------------------------------------
 // Inspection and the predictor
 
+namespace {
+
+void check_column(std::int64_t c, std::int64_t count, const char* what) {
+  if (c < 0 || c >= count)
+    throw std::out_of_range("imrl/options-v1: " + std::string(what) + " " + std::to_string(c) + " is outside [0, " +
+                            std::to_string(count) + ").");
+}
+
+} // namespace
+
 bool options_learner::has_option(event_id e) const noexcept {
   return e >= 0 && e < event_count_ && existing_.contains(e);
 }
 
-const options_learner::option_tables& options_learner::existing_option(event_id e) const {
+const options_learner::option_model& options_learner::existing_option(event_id e) const {
   if (!has_option(e))
     throw std::out_of_range("imrl/options-v1: event " + std::to_string(e) + " has no option yet.");
   return option(e);
 }
 
 double options_learner::behavior_value(state_id s, action_id a) const {
-  return q_behavior_.at(row(s) + static_cast<std::size_t>(a));
+  check_range(s);
+  check_column(a, action_count_, "action");
+  return values(s)[a];
 }
 
 double options_learner::behavior_option_value(state_id s, event_id e) const {
-  return q_behavior_.at(row(s) + column_of_option(e));
+  check_range(s);
+  check_column(e, event_count_, "event");
+  return values(s)[column_of_option(e)];
 }
 
 double options_learner::option_value(event_id e, state_id s, action_id a) const {
-  return existing_option(e).q.at(row(s) + static_cast<std::size_t>(a));
+  (void)existing_option(e);
+  check_range(s);
+  check_column(a, action_count_, "action");
+  return values(s)[slot(e) + static_cast<std::size_t>(a)];
 }
 
 double options_learner::option_call_value(event_id e, state_id s, event_id callee) const {
-  return existing_option(e).q.at(row(s) + column_of_option(callee));
+  (void)existing_option(e);
+  check_range(s);
+  check_column(callee, event_count_, "event");
+  return values(s)[slot(e) + column_of_option(callee)];
 }
 
 double options_learner::model_probability(event_id e, state_id s, state_id x) const {
@@ -500,11 +564,15 @@ double options_learner::model_probability(event_id e, state_id s, state_id x) co
 }
 
 double options_learner::model_reward(event_id e, state_id s) const {
-  return existing_option(e).reward.at(static_cast<std::size_t>(s));
+  (void)existing_option(e);
+  check_range(s);
+  return values(s)[slot(e) + columns_ + 1];
 }
 
 bool options_learner::in_initiation_set(event_id e, state_id s) const {
-  return has_option(e) && option(e).initiation.at(static_cast<std::size_t>(s)) != 0;
+  if (!has_option(e)) return false;
+  check_range(s);
+  return (available_at(s) & bit(e)) != 0;
 }
 
 std::span<const state_id> options_learner::termination_states(event_id e) const {
@@ -516,10 +584,11 @@ double options_learner::option_predictor::event_probability(event_id e, state_id
   if (!owner_.has_option(e) || state < 0 || state >= owner_.state_count_ || next < 0 ||
       next >= owner_.state_count_)
     return 0.0;
-  const option_tables& o = owner_.option(e);
-  const std::int32_t slot = o.termination_slot[static_cast<std::size_t>(next)];
-  if (slot < 0) return 0.0;
-  return o.probability[static_cast<std::size_t>(state) * o.terminations.size() + static_cast<std::size_t>(slot)];
+  if ((owner_.flags(next).ends & bit(e)) == 0) return 0.0;
+  const std::uint32_t stored_plus_one = owner_.stored(state);
+  if (stored_plus_one == 0) return 0.0; // a state training never saw: its model is still empty
+  const option_model& o = owner_.option(e);
+  return o.probability[std::size_t{stored_plus_one - 1} * o.terminations.size() + termination_index(o, next)];
 }
 
 // ---------------------------------------------------------------------------------------------

@@ -4,6 +4,7 @@
 
 #include <array>
 #include <cstdint>
+#include <memory>
 #include <span>
 #include <vector>
 
@@ -103,20 +104,23 @@ private:
     const options_learner& owner_;
   };
 
-  /// One option o_e. Tables are sized when the option is created; `probability` grows by one
-  /// column when a termination state is added.
-  struct option_tables {
+  /// What an option o_e keeps besides its values per state, which live in the state rows.
+  struct option_model {
     std::int64_t created_at_step = 0;
-    std::vector<std::uint8_t> initiation;        ///< 1 where s is in I^o
     std::int64_t initiation_size = 0;
-    std::vector<state_id> terminations;          ///< beta^o = 1 exactly here
-    std::vector<std::int32_t> termination_slot;  ///< per state: index into terminations, or -1
-    std::vector<double> probability;             ///< P^o(terminations[k] | s) at s * K + k
-    std::vector<double> reward;                  ///< R^o(s)
-    std::vector<double> q;                       ///< Q_o(s, c) at s * columns + c
-    std::vector<double> value;                   ///< max of Q_o(s, .) over o's choices in s
-    std::int64_t invocations = 0;                ///< times the behaviour chose o
-    std::int64_t model_updates = 0;              ///< steps on which a_t was greedy for o
+    std::vector<state_id> terminations; ///< beta^o = 1 exactly here, in the order they were found
+    std::vector<std::uint32_t> termination_rows; ///< the stored row of each termination state
+    /// P^o(terminations[k] | s) at r * K + k for the stored row r of s (K terminations): sparse
+    /// over termination states, and only for states seen in training.
+    std::vector<double> probability;
+    std::int64_t invocations = 0;   ///< times the behaviour chose o
+    std::int64_t model_updates = 0; ///< steps on which a_t was greedy for o
+  };
+
+  /// Per stored row: the options whose initiation set holds its state, and those ending there.
+  struct state_flags {
+    std::uint64_t available = 0; ///< bit e: the state is in I^{o_e}
+    std::uint64_t ends = 0;      ///< bit e: beta^{o_e} = 1 in the state
   };
 
   /// What one behaviour decision did: the primitive to take, and the option it started, if any.
@@ -125,35 +129,72 @@ private:
     event_id started = -1;
   };
 
-  // Columns of Q_B and Q_o: primitives first, then one per catalogue event (its option).
+  // The values of one state form one row of `stride_` doubles, so that a step reads and writes a
+  // few contiguous rows whatever the number of states:
+  //   [0, columns)                 Q_B(s, c): primitives first, then one column per event's option
+  //   columns                      max of Q_B(s, .) over the primitives and the options available in s
+  //   slot(e) + [0, columns)       Q_{o_e}(s, c)
+  //   slot(e) + columns            max of Q_{o_e}(s, .) over o_e's choices in s
+  //   slot(e) + columns + 1        R^{o_e}(s)
+  // A row is stored the first time training sees its state (as s_t or s_t+1), as a copy of
+  // `pristine_`, which holds the initial values; a state never seen reads `pristine_`. An option's
+  // slot keeps its initial values until the option exists, so creating one touches no row.
+
   [[nodiscard]] std::size_t column_of_option(event_id e) const noexcept {
     return static_cast<std::size_t>(action_count_) + static_cast<std::size_t>(e);
   }
-  [[nodiscard]] std::size_t row(state_id s) const noexcept { return static_cast<std::size_t>(s) * columns_; }
-  [[nodiscard]] const option_tables& option(event_id e) const noexcept {
-    return options_[static_cast<std::size_t>(e)];
+  [[nodiscard]] std::size_t slot(event_id e) const noexcept {
+    return columns_ + 1 + static_cast<std::size_t>(e) * (columns_ + 2);
   }
-  [[nodiscard]] option_tables& option(event_id e) noexcept { return options_[static_cast<std::size_t>(e)]; }
-  [[nodiscard]] const option_tables& existing_option(event_id e) const;
+  [[nodiscard]] const option_model& option(event_id e) const noexcept { return options_[static_cast<std::size_t>(e)]; }
+  [[nodiscard]] option_model& option(event_id e) noexcept { return options_[static_cast<std::size_t>(e)]; }
+  [[nodiscard]] const option_model& existing_option(event_id e) const;
+
+  /// The stored row of s plus one, or 0 when training has not seen s.
+  [[nodiscard]] std::uint32_t stored(state_id s) const noexcept { return row_of_[static_cast<std::size_t>(s)]; }
+  /// The row of stored row index r (stored(s) - 1).
+  [[nodiscard]] const double* row_at(std::uint32_t r) const noexcept {
+    return chunks_[r >> rows_per_chunk_log2_].get() + (r & ((1U << rows_per_chunk_log2_) - 1)) * stride_;
+  }
+  [[nodiscard]] double* row_at(std::uint32_t r) noexcept {
+    return chunks_[r >> rows_per_chunk_log2_].get() + (r & ((1U << rows_per_chunk_log2_) - 1)) * stride_;
+  }
+  /// The values of s: its stored row, or the initial values.
+  [[nodiscard]] const double* values(state_id s) const noexcept {
+    const std::uint32_t r = stored(s);
+    return r == 0 ? pristine_.data() : row_at(r - 1);
+  }
+  [[nodiscard]] state_flags flags(state_id s) const noexcept {
+    const std::uint32_t r = stored(s);
+    return r == 0 ? state_flags{} : flags_[r - 1];
+  }
+  /// Stores a row for s if it has none; returns its index. Rows never move once stored.
+  std::uint32_t store(state_id s);
+  /// Where `s` is in o's terminations; [precondition: it is one]
+  [[nodiscard]] static std::size_t termination_index(const option_model& o, state_id s) noexcept;
 
   /// The existing options whose initiation set holds s, as a bitset over event ids.
-  [[nodiscard]] std::uint64_t available_at(state_id s) const noexcept;
+  [[nodiscard]] std::uint64_t available_at(state_id s) const noexcept { return flags(s).available; }
   /// Whether o_e, running, goes on in s: s is not a termination state and s is in I^{o_e}.
   [[nodiscard]] bool continues(event_id e, state_id s) const noexcept;
-  /// a is greedy for o_e in s: Q_{o_e}(s, a) attains the maximum of o_e's choices there, or an
-  /// option attaining it has a greedy in s (each option asked once per query, via `asked`).
-  [[nodiscard]] bool is_greedy(event_id e, state_id s, action_id a, std::uint64_t& asked) const noexcept;
+  /// a is greedy for o_e in the state whose values are `row` and whose available options are
+  /// `available`: Q_{o_e}(s, a) attains the maximum of o_e's choices there, or an option attaining
+  /// it has a greedy in s (each option asked once per query, via `asked`).
+  [[nodiscard]] bool is_greedy(event_id e, const double* row, std::uint64_t available, action_id a,
+                               std::uint64_t& asked) const noexcept;
   /// The column of the largest of `values` over the primitives and the options in `options`,
   /// ties broken uniformly at random.
   [[nodiscard]] std::size_t pick_greedy(const double* values, std::uint64_t options, rng& random) const noexcept;
 
-  void create_option(event_id e, state_id s, state_id next, std::int64_t step);
-  void add_termination(option_tables& o, state_id x);
-  void update_model(option_tables& o, state_id s, state_id next, double reward_ext, double continuation) noexcept;
-  void update_option_policy(event_id e, state_id s, action_id a, state_id next, double reward_ext,
-                            double continuation) noexcept;
+  void create_option(event_id e, std::uint32_t s_row, std::uint32_t next_row, state_id next, std::int64_t step);
+  void add_termination(event_id e, std::uint32_t x_row, state_id x);
+  void update_model(event_id e, std::uint32_t s_row, std::uint32_t next_row, state_id next, double reward_ext,
+                    double continuation) noexcept;
+  /// Step 4 for every option: its primitive a_t, then its calls of the options available in s_t.
+  void update_option_policies(std::uint32_t s_row, std::uint32_t next_row, action_id a, double reward_ext,
+                              double continuation) noexcept;
   /// Recomputes the cached maxima of row s of Q_B and of every Q_o, the only row a step changes.
-  void refresh_values(state_id s) noexcept;
+  void refresh_values(std::uint32_t s_row) noexcept;
 
   // Option execution, shared by training and the evaluation policies; reads, never writes.
   /// Ends the running options, from `first_level` up, that do not continue in s.
@@ -167,6 +208,8 @@ private:
                                     double epsilon) const noexcept;
 
   void check_state(state_id s, const char* call) const;
+  /// Throws std::out_of_range unless s is a state of the environment.
+  void check_range(state_id s) const;
 
   options_config config_;
   const environment_spec& env_;
@@ -174,10 +217,19 @@ private:
   action_id action_count_;
   event_id event_count_;
   std::size_t columns_;
+  std::size_t stride_;                        ///< doubles per row
+  unsigned rows_per_chunk_log2_;
 
-  std::vector<double> q_behavior_;     ///< Q_B(s, c) at s * columns + c
-  std::vector<double> behavior_value_; ///< max of Q_B(s, .) over primitives and options in s
-  std::vector<option_tables> options_; ///< indexed by event id; only `existing_` ones are sized
+  std::vector<double> pristine_;              ///< a row of initial values
+  std::vector<std::uint32_t> row_of_;         ///< per state: its stored row plus one, or 0
+  std::vector<std::unique_ptr<double[]>> chunks_; ///< the stored rows, 2^rows_per_chunk_log2_ per chunk
+  std::vector<state_flags> flags_;            ///< per stored row
+  std::uint32_t rows_ = 0;                    ///< rows stored
+  std::vector<option_model> options_;         ///< indexed by event id; only `existing_` ones are set
+  // Per termination state of the callee being updated in step 4: its row and the options ending
+  // there. Sized to the most terminations of any option, so the hot path never allocates.
+  std::vector<const double*> callee_rows_;
+  std::vector<std::uint64_t> callee_ends_;
   event_set existing_;
 
   execution_stack running_;

@@ -699,7 +699,9 @@ TEST(Playroom, FactoryRejectsInconsistentParameters) {
       {{{"cost_of_living", nullptr}}, "'cost_of_living' is missing"},
   };
   for (const auto& [patch, expected] : cases) {
-    const std::string m = message_of<std::invalid_argument>([&] { make(patch); });
+    // Named apart: lambdas capture structured bindings only from clang 16 on.
+    const nlohmann::json& given = patch;
+    const std::string m = message_of<std::invalid_argument>([&] { make(given); });
     EXPECT_NE(m.find(expected), std::string::npos) << "patch " << patch.dump() << ": " << m;
   }
   // Places that are not used are not checked.

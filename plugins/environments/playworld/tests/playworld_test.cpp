@@ -653,7 +653,7 @@ TEST(Playworld, FactoryRejectsInconsistentParameters) {
       {{{"door_panel_wall", "north"}, {"door_panel_offset", 1}}, "where the light panel is"},
       {{{"start_x", 5}}, "start_x 5"},
       {{{"start_y", 5}}, "start_y 5"},
-      {{{"room_width", 1}}, "'room_width' is 1, outside [2, 32]"},
+      {{{"room_width", 1}}, "'room_width' is 1, outside [2, 64]"},
       {{{"kidnap_period", 0}}, "'kidnap_period' is 0; it must be at least 1"},
       {{{"kidnap_period", 1.5}}, "'kidnap_period' must be an integer, not 1.5"},
       {{{"room_width", "5"}}, "'room_width' must be an integer"},
@@ -664,7 +664,9 @@ TEST(Playworld, FactoryRejectsInconsistentParameters) {
       {{{"charge_reward", nullptr}}, "'charge_reward' is missing"},
   };
   for (const auto& [patch, expected] : cases) {
-    const std::string m = message_of<std::invalid_argument>([&] { make(patch); });
+    // Named apart: lambdas capture structured bindings only from clang 16 on.
+    const nlohmann::json& given = patch;
+    const std::string m = message_of<std::invalid_argument>([&] { make(given); });
     EXPECT_NE(m.find(expected), std::string::npos) << "patch " << patch.dump() << ": " << m;
   }
   // Panels may hang on the shared wall away from the door.

@@ -33,9 +33,11 @@ private:
 class loaded_plugin : public std::enable_shared_from_this<loaded_plugin> {
 public:
   /// Loads `path`, checks ABI and fingerprint before reading anything else, then the descriptor.
-  /// Throws load_error (a user_error): "loader.not_a_library", "loader.no_entry",
+  /// Throws load_error (a user_error): "loader.not_a_library", "loader.truncated",
+  /// "loader.wrong_architecture", "loader.missing_dependency", "loader.no_entry",
   /// "loader.abi_mismatch", "loader.fingerprint_mismatch", "loader.bad_descriptor",
-  /// "loader.entry_threw".
+  /// "loader.entry_threw". The file's ELF headers are checked before the dynamic linker maps it,
+  /// so a truncated file is refused instead of crashing the process.
   static std::shared_ptr<const loaded_plugin> load(const std::filesystem::path& path);
 
   /// Wraps a descriptor linked into this binary; checked exactly as a loaded one.

@@ -4,6 +4,7 @@
 /// Everything is validated against the plugins' schemas before anything runs.
 
 #include <imrl/policy.hpp>
+#include <imrl/runtime/combination.hpp>
 #include <imrl/runtime/errors.hpp>
 #include <imrl/runtime/resolver.hpp>
 
@@ -45,6 +46,8 @@ struct component {
   nlohmann::json params;                      ///< complete: defaults filled in
   double weight = 1.0;                        ///< motivation signals only
   std::shared_ptr<const loaded_plugin> library;
+  normalization normalize = normalization::none; ///< motivation signals only
+  decay_schedule decay;                       ///< motivation signals only
 };
 
 struct evaluation_settings {

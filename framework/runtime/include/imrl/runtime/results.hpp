@@ -5,15 +5,33 @@
 #include <imrl/runtime/manifest.hpp>
 #include <imrl/runtime/runner.hpp>
 
+#include <array>
 #include <filesystem>
+#include <functional>
 #include <string>
 #include <string_view>
 #include <vector>
 
 namespace imrl::runtime {
 
-/// Writes `contents` to `file` so that `file` is either absent, its old self, or complete.
+/// Writes `contents` to `file` so that `file` is either absent, its old self, or complete, and
+/// no partly written file is left under any name if the process is killed meanwhile: the data goes
+/// to an unnamed file (O_TMPFILE) that is given its name once complete and on disk (fsync). Where
+/// the file system has no unnamed files, a hidden ".<name>.tmp-<pid>-<n>" beside it is renamed
+/// instead. Throws user_error "io.write".
 void write_file_atomically(const std::filesystem::path& file, std::string_view contents);
+
+/// Receives a file's contents piece by piece, in order.
+using content_sink = std::function<void(std::string_view piece)>;
+/// As above, for contents that `produce` hands to its sink in pieces, so that a large file is never
+/// held in memory whole. `produce` may be called again (when the unnamed file cannot be used) and
+/// must then produce the same contents.
+void write_file_atomically(const std::filesystem::path& file, const std::function<void(const content_sink&)>& produce);
+
+/// The files write_run_directory writes, by name (the figures are the plotting script's).
+inline constexpr std::array<const char*, 7> run_directory_files{
+    "manifest.resolved.json", "provenance.json", "episodes.csv", "intrinsic.csv",
+    "evaluation.csv",         "runs.csv",        "summary.json"};
 
 /// Acquisition step of one event in one run: the first evaluation step at which the event is
 /// achieved and from which it is achieved in at least 8 of the 10 evaluations starting there
@@ -33,6 +51,7 @@ struct provenance_info {
   std::string compiler;
   std::string command_line;
   std::string started_at; ///< UTC, ISO 8601
+  std::vector<std::string> resumed_at; ///< when the sweep was resumed (--resume), oldest first
 };
 
 /// Everything the run directory holds: manifest.resolved.json, provenance.json, episodes.csv,

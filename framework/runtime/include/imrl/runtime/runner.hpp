@@ -37,15 +37,24 @@ struct episode_row {
   double return_int;
 };
 
+/// What one run produced. Every field is saved, one by one, in the run's record (run_store.cpp's
+/// encode_run): a field added here must be added there too, or a resumed sweep loses it.
 struct run_result {
   std::size_t variant_index = 0;
   std::uint64_t seed = 0;        ///< the seed index
   bool ok = false;
   std::string error;             ///< why it failed, when !ok
+  /// Stopped on request (sweep_options::stop) before it finished: neither ok nor failed, never
+  /// saved, and run again by a resumed sweep.
+  bool interrupted = false;
   double seconds = 0.0;
   std::int64_t steps_done = 0;
   std::vector<std::string> event_names; ///< the environment's catalogue, for the event ids below
   std::vector<intrinsic_row> intrinsic;
+  /// Each signal's raw reward at each intrinsic row: row i's values are
+  /// intrinsic_raw[i * signal_count .. (i + 1) * signal_count).
+  std::vector<double> intrinsic_raw;
+  std::size_t signal_count = 0;
   std::vector<evaluation_row> evaluation;
   std::vector<episode_row> episodes;
 };
@@ -56,21 +65,48 @@ struct run_result {
 /// their random streams (common random numbers), so their comparison is paired.
 [[nodiscard]] std::uint64_t run_seed(std::uint64_t root_seed, std::uint64_t seed_index) noexcept;
 
+/// Limits on one run, checked between training steps every few thousand steps (with the progress
+/// report): a plugin call that never returns is not interrupted; only an isolated run
+/// (sweep_options::isolate) can be stopped then.
+struct run_limits {
+  /// When it becomes true the run stops and comes back interrupted. Lock-free, so a signal handler
+  /// may set it.
+  const std::atomic<bool>* stop = nullptr;
+  /// Wall-time limit in seconds, 0 for none; a run past it fails with "run.timeout".
+  double seconds = 0.0;
+};
+
 /// Trains one run. `steps_counter`, when given, is advanced every few thousand steps for progress
 /// reports. Never throws for plugin failures: they come back as !ok with the reason.
 [[nodiscard]] run_result run_one(const experiment& exp, std::uint64_t root_seed, std::uint64_t seed_index,
-                                 std::atomic<std::int64_t>* steps_counter = nullptr);
+                                 std::atomic<std::int64_t>* steps_counter = nullptr, const run_limits& limits = {});
+
+class run_store;
 
 struct sweep_options {
-  unsigned jobs = 0; ///< worker threads; 0 means one per core
-  /// Called (under a lock, from a worker) each time a run finishes.
+  unsigned jobs = 0; ///< runs at a time (threads, or child processes when isolated); 0: one per core
+  /// Called (under a lock, from a worker or, when isolated, from the calling thread) each time a
+  /// run finishes, after the store has saved it.
   std::function<void(const run_result&, std::size_t done, std::size_t total)> on_run_done;
   /// Advanced as training steps are taken in any run, for progress reports.
   std::atomic<std::int64_t>* steps_counter = nullptr;
+  /// Runs each run in a child process of its own (fork), so that a run that crashes (segfault,
+  /// abort) or hangs costs that run alone: it fails with "run.crashed" or "run.timeout".
+  bool isolate = false;
+  /// Wall-time limit per run in seconds, 0 for none. An isolated run past it is killed; otherwise
+  /// the run checks it every few thousand steps (see run_limits).
+  double run_timeout = 0.0;
+  /// When it becomes true no further run starts and the runs in progress stop; they come back
+  /// interrupted. Lock-free, so a signal handler may set it.
+  const std::atomic<bool>* stop = nullptr;
+  /// When given, a run it already holds is not run again (its saved result is returned), and every
+  /// run that finishes, ok or failed, is saved to it before on_run_done is called.
+  const run_store* store = nullptr;
 };
 
 /// Runs every variant x seed of `m`. Results are ordered by variant, then by seed, whatever the
-/// order in which they finished.
+/// order in which they finished. Throws user_error "io.write" when the store cannot save a run
+/// (after the runs in progress have stopped).
 [[nodiscard]] std::vector<run_result> run_sweep(const manifest& m, const sweep_options& options);
 
 } // namespace imrl::runtime

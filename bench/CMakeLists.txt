@@ -1,0 +1,19 @@
+# imrl-bench: the benchmarks of docs/performance.md (protocols in README.md). The paper's agent is
+# measured both through the plugin libraries and linked in from the plugins' static libraries, so
+# the cost of the plugin boundary is a ratio measured in one run.
+add_executable(imrl_bench main.cpp benchmarks.cpp measure.cpp event_grid.cpp)
+set_target_properties(imrl_bench PROPERTIES OUTPUT_NAME imrl-bench)
+target_link_libraries(imrl_bench PRIVATE imrl::registry imrl::runtime imrl_playworld_impl imrl_options_impl
+                      imrl_salient_novelty_impl CLI11::CLI11 imrl_warnings)
+target_compile_definitions(imrl_bench PRIVATE IMRL_PLUGIN_RELDIR="${IMRL_PLUGIN_RELDIR}"
+                           IMRL_BENCH_MANIFEST="${PROJECT_SOURCE_DIR}/manifests/playworld.json"
+                           IMRL_BENCH_BUILD_TYPE="${CMAKE_BUILD_TYPE}")
+# It runs the imrl command and loads every in-tree plugin.
+get_property(in_tree_plugins GLOBAL PROPERTY IMRL_IN_TREE_PLUGINS)
+add_dependencies(imrl_bench imrl ${in_tree_plugins})
+
+# CI runs every benchmark once at tiny sizes so that none can rot; no timing is asserted.
+if(IMRL_BUILD_TESTS)
+  add_test(NAME bench.smoke COMMAND imrl_bench --smoke)
+  set_tests_properties(bench.smoke PROPERTIES TIMEOUT 120)
+endif()

@@ -1,0 +1,79 @@
+#pragma once
+/// The per-run store of a run directory, `DIR/.imrl/`: what lets a sweep that was killed or
+/// interrupted be finished without redoing, or losing, a run that had finished. It holds
+///   sweep.json                  the sweep's identity: the resolved manifest, every plugin's
+///                               version and file hash, the command that started the sweep, when,
+///                               and when it was resumed;
+///   runs/<variant>/<seed>.run   one record per finished run, ok or failed, written atomically as
+///                               the run finishes: every row of the run, bit for bit, and the wall
+///                               time it took.
+/// The result files are written from the records once every run has one, so a resumed directory
+/// is byte-identical to one written without interruption, apart from the timestamps in
+/// provenance.json and the wall times in runs.csv, each of which is the time its run took when it
+/// ran.
+
+#include <imrl/runtime/manifest.hpp>
+#include <imrl/runtime/runner.hpp>
+
+#include <cstdint>
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace imrl::runtime {
+
+/// The store's folder inside a run directory.
+inline constexpr const char* run_store_folder = ".imrl";
+
+class run_store {
+public:
+  /// Starts a new sweep of `m` in `dir` (created when missing): removes an earlier store there and
+  /// the result files an earlier sweep wrote (nothing else), then writes sweep.json. Throws
+  /// user_error "io.write".
+  [[nodiscard]] static run_store create(const std::filesystem::path& dir, const manifest& m, std::string command,
+                                        std::string started_at);
+
+  /// Opens the store in `dir` to finish its sweep with `m`, adding `resumed_at` to its resume
+  /// times. Throws user_error "run.not_resumable" when `dir` holds no store, and
+  /// "run.resume_mismatch" when m's resolved manifest (its output folder aside), or a plugin's
+  /// version or file hash, differs from the store's: the message names each differing value by its
+  /// JSON pointer, with the value in the store and the value in `m`.
+  [[nodiscard]] static run_store resume(const std::filesystem::path& dir, const manifest& m, std::string resumed_at);
+
+  /// The number of run records in `dir`'s store; nullopt when `dir` holds no store.
+  [[nodiscard]] static std::optional<std::size_t> saved_runs(const std::filesystem::path& dir);
+
+  [[nodiscard]] const std::filesystem::path& directory() const noexcept { return dir_; }
+  /// The command that started the sweep and when (UTC, ISO 8601), and when it was resumed.
+  [[nodiscard]] const std::string& command() const noexcept { return command_; }
+  [[nodiscard]] const std::string& started_at() const noexcept { return started_at_; }
+  [[nodiscard]] const std::vector<std::string>& resumed_at() const noexcept { return resumed_at_; }
+
+  /// True when the store has a record of run (variant `variant_index` of `m`, seed index `seed`).
+  [[nodiscard]] bool holds(const manifest& m, std::size_t variant_index, std::uint64_t seed) const;
+
+  /// The saved result of run (variant `variant_index` of `m`, seed index `seed`), or nullopt when
+  /// the store has none. Throws user_error "run.damaged_record", naming the file and what is wrong
+  /// with it, when the record cannot be read back whole.
+  [[nodiscard]] std::optional<run_result> load(const manifest& m, std::size_t variant_index, std::uint64_t seed) const;
+
+  /// Saves `r` (a run of `m` that finished, ok or failed) atomically. Safe to call from several
+  /// threads for different runs. Throws user_error "io.write".
+  void save(const manifest& m, const run_result& r) const;
+
+private:
+  run_store(std::filesystem::path dir, std::string command, std::string started_at,
+            std::vector<std::string> resumed_at)
+      : dir_(std::move(dir)), command_(std::move(command)), started_at_(std::move(started_at)),
+        resumed_at_(std::move(resumed_at)) {}
+  [[nodiscard]] std::filesystem::path record_path(const manifest& m, std::size_t variant_index,
+                                                  std::uint64_t seed) const;
+
+  std::filesystem::path dir_;
+  std::string command_;
+  std::string started_at_;
+  std::vector<std::string> resumed_at_;
+};
+
+} // namespace imrl::runtime

@@ -1,0 +1,126 @@
+#include <imrl/runtime/errors.hpp>
+#include <imrl/runtime/results.hpp>
+
+#include <fmt/format.h>
+
+#include <atomic>
+#include <cerrno>
+#include <fcntl.h>
+#include <system_error>
+#include <unistd.h>
+
+namespace imrl::runtime {
+
+namespace {
+
+namespace fs = std::filesystem;
+
+/// Closes a file descriptor on every path out of a scope.
+class descriptor {
+public:
+  explicit descriptor(int fd) noexcept : fd_(fd) {}
+  ~descriptor() {
+    if (fd_ >= 0) ::close(fd_);
+  }
+  descriptor(const descriptor&) = delete;
+  descriptor& operator=(const descriptor&) = delete;
+  [[nodiscard]] int get() const noexcept { return fd_; }
+  [[nodiscard]] bool valid() const noexcept { return fd_ >= 0; }
+
+private:
+  int fd_;
+};
+
+using producer = std::function<void(const content_sink&)>;
+
+/// All of `contents`; false with errno set when a write fails.
+bool write_all(int fd, std::string_view contents) {
+  while (!contents.empty()) {
+    const ssize_t n = ::write(fd, contents.data(), contents.size());
+    if (n < 0) {
+      if (errno == EINTR) continue;
+      return false;
+    }
+    contents.remove_prefix(static_cast<std::size_t>(n));
+  }
+  return true;
+}
+
+/// Everything `produce` gives, then fsync; false with errno set when a write or the fsync fails.
+bool write_and_sync(int fd, const producer& produce) {
+  int error = 0;
+  produce([&](std::string_view piece) {
+    if (error == 0 && !write_all(fd, piece)) error = errno;
+  });
+  if (error != 0) {
+    errno = error;
+    return false;
+  }
+  return ::fsync(fd) == 0;
+}
+
+[[noreturn]] void write_failed(const fs::path& file, int error) {
+  throw user_error("io.write",
+                   fmt::format("cannot write {}: {}", file.string(), std::generic_category().message(error)));
+}
+
+fs::path folder_of(const fs::path& file) { return file.has_parent_path() ? file.parent_path() : fs::path("."); }
+
+/// A hidden name beside `file`, unique within this process and among processes.
+fs::path hidden_temporary(const fs::path& file) {
+  static std::atomic<std::uint64_t> serial{0};
+  return folder_of(file) / fmt::format(".{}.tmp-{}-{}", file.filename().string(), ::getpid(), serial++);
+}
+
+/// Writes through an unnamed file that is linked under `file` once complete; false when the file
+/// system (or a missing /proc) does not allow it, and nothing was written.
+bool write_unnamed(const fs::path& file, const producer& contents) {
+  const descriptor fd(::open(folder_of(file).c_str(), O_TMPFILE | O_WRONLY | O_CLOEXEC, 0666));
+  if (!fd.valid() || !write_and_sync(fd.get(), contents)) return false;
+  const std::string self = fmt::format("/proc/self/fd/{}", fd.get());
+  if (::linkat(AT_FDCWD, self.c_str(), AT_FDCWD, file.c_str(), AT_SYMLINK_FOLLOW) == 0) return true;
+  if (errno != EEXIST) return false;
+  // The name is taken by the old file: name the new one, complete already, and rename it over.
+  const fs::path temporary = hidden_temporary(file);
+  if (::linkat(AT_FDCWD, self.c_str(), AT_FDCWD, temporary.c_str(), AT_SYMLINK_FOLLOW) != 0) return false;
+  if (::rename(temporary.c_str(), file.c_str()) != 0) {
+    const int error = errno;
+    ::unlink(temporary.c_str());
+    write_failed(file, error);
+  }
+  return true;
+}
+
+} // namespace
+
+void write_file_atomically(const fs::path& file, std::string_view contents) {
+  write_file_atomically(file, [contents](const content_sink& sink) { sink(contents); });
+}
+
+void write_file_atomically(const fs::path& file, const producer& contents) {
+  if (write_unnamed(file, contents)) return;
+  const fs::path temporary = hidden_temporary(file);
+  {
+    const descriptor fd(::open(temporary.c_str(), O_CREAT | O_EXCL | O_WRONLY | O_CLOEXEC, 0666));
+    if (!fd.valid()) write_failed(file, errno);
+    bool written = false;
+    try {
+      written = write_and_sync(fd.get(), contents);
+    } catch (...) {
+      ::unlink(temporary.c_str()); // what produced the contents failed: leave nothing behind
+      throw;
+    }
+    if (!written) {
+      const int error = errno;
+      ::unlink(temporary.c_str());
+      write_failed(file, error);
+    }
+  }
+  if (::rename(temporary.c_str(), file.c_str()) != 0) {
+    const int error = errno;
+    ::unlink(temporary.c_str());
+    write_failed(file, error);
+  }
+}
+
+} // namespace imrl::runtime

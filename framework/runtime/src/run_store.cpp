@@ -1,0 +1,395 @@
+#include <imrl/runtime/results.hpp>
+#include <imrl/runtime/run_store.hpp>
+#include <imrl/runtime/sha256.hpp>
+
+#include "run_record.hpp"
+
+#include <fmt/format.h>
+
+#include <bit>
+#include <cstring>
+#include <fstream>
+#include <iterator>
+#include <map>
+#include <stdexcept>
+
+namespace imrl::runtime {
+
+namespace {
+
+namespace fs = std::filesystem;
+using json = nlohmann::json;
+
+// Bumped whenever the record layout changes: a store written by another version is refused, not
+// misread.
+constexpr std::uint32_t record_format = 1;
+constexpr std::string_view record_magic = "imrl-run";
+constexpr std::uint32_t sweep_format = 1;
+
+/// FNV-1a, 64 bits: enough to tell a damaged record from a whole one.
+std::uint64_t checksum(std::string_view bytes) {
+  std::uint64_t h = 0xcbf29ce484222325ULL;
+  for (const char c : bytes) {
+    h ^= static_cast<unsigned char>(c);
+    h *= 0x100000001b3ULL;
+  }
+  return h;
+}
+
+class record_writer {
+public:
+  void u64(std::uint64_t v) { raw(&v, sizeof v); }
+  void i64(std::int64_t v) { raw(&v, sizeof v); }
+  void i32(std::int32_t v) { raw(&v, sizeof v); }
+  void f64(double v) { u64(std::bit_cast<std::uint64_t>(v)); }
+  void flag(bool v) { out_.push_back(v ? '\1' : '\0'); }
+  void text(std::string_view s) {
+    u64(s.size());
+    out_.append(s);
+  }
+  std::string finish() {
+    u64(checksum(out_));
+    return std::move(out_);
+  }
+
+private:
+  void raw(const void* p, std::size_t n) { out_.append(static_cast<const char*>(p), n); }
+  std::string out_;
+};
+
+class record_reader {
+public:
+  explicit record_reader(std::string_view bytes) : bytes_(bytes) {}
+
+  std::uint64_t u64() { return fixed<std::uint64_t>(); }
+  std::int64_t i64() { return fixed<std::int64_t>(); }
+  std::int32_t i32() { return fixed<std::int32_t>(); }
+  double f64() { return std::bit_cast<double>(u64()); }
+  bool flag() {
+    const auto v = fixed<unsigned char>();
+    if (v > 1) throw std::runtime_error("a flag that is neither 0 nor 1");
+    return v == 1;
+  }
+  std::string text() {
+    const std::uint64_t n = count(1);
+    std::string s(bytes_.substr(pos_, n));
+    pos_ += n;
+    return s;
+  }
+  /// A count of items of `item_size` bytes each, refused when they cannot all be in what is left,
+  /// so a damaged count never asks for a huge allocation.
+  std::uint64_t count(std::uint64_t item_size) {
+    const std::uint64_t n = u64();
+    if (n > (bytes_.size() - pos_) / item_size) throw std::runtime_error("it ends early");
+    return n;
+  }
+  [[nodiscard]] bool at_end() const noexcept { return pos_ == bytes_.size(); }
+
+private:
+  template <class T> T fixed() {
+    if (bytes_.size() - pos_ < sizeof(T)) throw std::runtime_error("it ends early");
+    T v;
+    std::memcpy(&v, bytes_.data() + pos_, sizeof(T));
+    pos_ += sizeof(T);
+    return v;
+  }
+
+  std::string_view bytes_;
+  std::size_t pos_ = 0;
+};
+
+// Fixed sizes of the rows as encoded, for record_reader::count.
+constexpr std::uint64_t intrinsic_row_bytes = 8 + 4 + 8;
+constexpr std::uint64_t evaluation_row_bytes = 8 + 4 + 4 + 1;
+constexpr std::uint64_t episode_row_bytes = 5 * 8;
+
+std::string read_whole_file(const fs::path& file) {
+  std::ifstream in(file, std::ios::binary);
+  if (!in) throw user_error("io.read", fmt::format("cannot read {}", file.string()));
+  std::string bytes{std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+  if (in.bad()) throw user_error("io.read", fmt::format("cannot read {}", file.string()));
+  return bytes;
+}
+
+fs::path store_dir(const fs::path& dir) { return dir / run_store_folder; }
+fs::path sweep_file(const fs::path& dir) { return store_dir(dir) / "sweep.json"; }
+
+/// Every plugin of `m` by id: its version and the SHA-256 of its file ("" when linked in).
+json plugin_identities(const manifest& m) {
+  json plugins = json::object();
+  auto add = [&](const component& c) {
+    if (plugins.contains(c.plugin)) return;
+    const fs::path& path = c.library->path();
+    plugins[c.plugin] = {{"version", c.library->descriptor().version},
+                         {"sha256", path.empty() ? std::string() : sha256_file_hex(path)}};
+  };
+  for (const experiment& e : m.variants) {
+    add(e.environment);
+    add(e.learner);
+    for (const component& c : e.motivation) add(c);
+  }
+  return plugins;
+}
+
+json without_output(json resolved) {
+  resolved.erase("output");
+  return resolved;
+}
+
+std::string shown(const json& value) {
+  constexpr std::size_t longest = 60;
+  std::string text = value.dump();
+  if (text.size() > longest) text = text.substr(0, longest - 3) + "...";
+  return text;
+}
+
+/// `object[key]` when `object` is an object holding a value of the same type as `fallback`, else
+/// `fallback`: a damaged sweep.json must give a message, not a type error.
+json member_or(const json& object, const char* key, json fallback) {
+  if (!object.is_object() || !object.contains(key) || object[key].type() != fallback.type()) return fallback;
+  return object[key];
+}
+
+/// Each value that differs between the store's sweep and `m`, as "<pointer>: <stored> in the run
+/// directory, <current> in this manifest".
+std::vector<std::string> differences(const json& stored, const manifest& m, const json& current_plugins) {
+  std::vector<std::string> found;
+  const json before = without_output(member_or(stored, "manifest", json::object()));
+  const json after = without_output(m.resolved);
+  std::map<std::string, std::size_t> appended; // per array: elements the diff has appended ("/-") so far
+  for (const json& op : json::diff(before, after)) {
+    std::string path = op.at("path").get<std::string>();
+    if (path.ends_with("/-")) {
+      // An element appended to an array: name it by its index.
+      const std::string array = path.substr(0, path.size() - 2);
+      const json::json_pointer parent(array);
+      const std::size_t index = (before.contains(parent) ? before.at(parent).size() : 0) + appended[array]++;
+      path = fmt::format("{}/{}", array, index);
+    }
+    const json::json_pointer pointer(path);
+    const std::string there = op.at("op") != "add" && before.contains(pointer) ? shown(before.at(pointer)) : "absent";
+    const std::string here = op.contains("value") ? shown(op.at("value")) : "absent";
+    found.push_back(fmt::format("{}: {} in the run directory, {} in this manifest", path, there, here));
+  }
+  const json stored_plugins = member_or(stored, "plugins", json::object());
+  for (const auto& [id, now] : current_plugins.items()) {
+    const json then = member_or(stored_plugins, id.c_str(), json::object());
+    for (const char* field : {"version", "sha256"}) {
+      const json a = member_or(then, field, json(std::string())), b = now.at(field);
+      if (a != b)
+        found.push_back(fmt::format("plugin {} {}: {} in the run directory, {} in this manifest", id, field,
+                                    then.contains(field) ? shown(a) : "absent", shown(b)));
+    }
+  }
+  return found;
+}
+
+json read_sweep(const fs::path& dir) {
+  const fs::path file = sweep_file(dir);
+  const json sweep = json::parse(read_whole_file(file), nullptr, false);
+  if (!sweep.is_object() || sweep.value("format", json()) != sweep_format || !sweep.contains("manifest") ||
+      !sweep["manifest"].is_object())
+    throw user_error("run.not_resumable",
+                     fmt::format("cannot resume {}: its sweep state {} is damaged or from another version of imrl; "
+                                 "start the sweep over with --force",
+                                 dir.string(), file.string()));
+  return sweep;
+}
+
+void write_sweep(const fs::path& dir, const json& sweep) {
+  write_file_atomically(sweep_file(dir), sweep.dump(2) + "\n");
+}
+
+/// Runs a filesystem step, reporting its failure as user_error "io.write".
+template <class F> void preparing(const fs::path& dir, F&& step) {
+  try {
+    step();
+  } catch (const fs::filesystem_error& e) {
+    throw user_error("io.write", fmt::format("cannot prepare the run directory {}: {}", dir.string(), e.what()));
+  }
+}
+
+void make_record_folders(const fs::path& dir, const manifest& m) {
+  preparing(dir, [&] {
+    for (const experiment& e : m.variants) fs::create_directories(store_dir(dir) / "runs" / e.variant);
+  });
+}
+
+} // namespace
+
+std::string encode_run(const run_result& r, std::string_view variant) {
+  record_writer w;
+  w.text(record_magic);
+  w.u64(record_format);
+  w.text(variant);
+  w.u64(r.seed);
+  w.flag(r.ok);
+  w.text(r.error);
+  w.f64(r.seconds);
+  w.i64(r.steps_done);
+  w.u64(r.event_names.size());
+  for (const std::string& name : r.event_names) w.text(name);
+  w.u64(r.intrinsic.size());
+  for (const intrinsic_row& x : r.intrinsic) {
+    w.i64(x.step);
+    w.i32(x.event);
+    w.f64(x.reward);
+  }
+  w.u64(r.signal_count);
+  w.u64(r.intrinsic_raw.size());
+  for (const double x : r.intrinsic_raw) w.f64(x);
+  w.u64(r.evaluation.size());
+  for (const evaluation_row& x : r.evaluation) {
+    w.i64(x.step);
+    w.i32(x.event);
+    w.i32(x.steps);
+    w.flag(x.achieved);
+  }
+  w.u64(r.episodes.size());
+  for (const episode_row& x : r.episodes) {
+    w.i64(x.episode);
+    w.i64(x.start_step);
+    w.i64(x.steps);
+    w.f64(x.return_ext);
+    w.f64(x.return_int);
+  }
+  return w.finish();
+}
+
+run_result decode_run(std::string_view bytes, std::string_view variant, std::uint64_t seed) {
+  if (bytes.size() < sizeof(std::uint64_t)) throw std::runtime_error("it is too short to be a record");
+  const std::string_view body = bytes.substr(0, bytes.size() - sizeof(std::uint64_t));
+  std::uint64_t sum = 0;
+  std::memcpy(&sum, bytes.data() + body.size(), sizeof sum);
+  if (sum != checksum(body)) throw std::runtime_error("its checksum does not match its contents");
+
+  record_reader in(body);
+  if (in.text() != record_magic) throw std::runtime_error("it is not a run record");
+  if (const std::uint64_t format = in.u64(); format != record_format)
+    throw std::runtime_error(fmt::format("it has record format {}, and this imrl reads format {}", format,
+                                         record_format));
+  run_result r;
+  const std::string recorded_variant = in.text();
+  r.seed = in.u64();
+  if (recorded_variant != variant || r.seed != seed)
+    throw std::runtime_error(
+        fmt::format("it records variant {} seed {}, not variant {} seed {}", recorded_variant, r.seed, variant, seed));
+  r.ok = in.flag();
+  r.error = in.text();
+  r.seconds = in.f64();
+  r.steps_done = in.i64();
+  r.event_names.resize(in.count(sizeof(std::uint64_t)));
+  for (std::string& name : r.event_names) name = in.text();
+  r.intrinsic.resize(in.count(intrinsic_row_bytes));
+  for (intrinsic_row& x : r.intrinsic) {
+    x.step = in.i64();
+    x.event = in.i32();
+    x.reward = in.f64();
+  }
+  r.signal_count = in.u64();
+  r.intrinsic_raw.resize(in.count(sizeof(double)));
+  for (double& x : r.intrinsic_raw) x = in.f64();
+  r.evaluation.resize(in.count(evaluation_row_bytes));
+  for (evaluation_row& x : r.evaluation) {
+    x.step = in.i64();
+    x.event = in.i32();
+    x.steps = in.i32();
+    x.achieved = in.flag();
+  }
+  r.episodes.resize(in.count(episode_row_bytes));
+  for (episode_row& x : r.episodes) {
+    x.episode = in.i64();
+    x.start_step = in.i64();
+    x.steps = in.i64();
+    x.return_ext = in.f64();
+    x.return_int = in.f64();
+  }
+  if (!in.at_end()) throw std::runtime_error("it has bytes after its last field");
+  return r;
+}
+
+run_store run_store::create(const fs::path& dir, const manifest& m, std::string command, std::string started_at) {
+  preparing(dir, [&] {
+    fs::create_directories(dir);
+    fs::remove_all(store_dir(dir));
+    for (const char* file : run_directory_files) fs::remove(dir / file);
+  });
+  make_record_folders(dir, m);
+  const json sweep = {{"format", sweep_format},   {"manifest", m.resolved},     {"plugins", plugin_identities(m)},
+                      {"command", command},       {"started_at", started_at}, {"resumed_at", json::array()}};
+  write_sweep(dir, sweep);
+  return run_store(dir, std::move(command), std::move(started_at), {});
+}
+
+run_store run_store::resume(const fs::path& dir, const manifest& m, std::string resumed_at) {
+  std::error_code ec;
+  if (!fs::is_regular_file(sweep_file(dir), ec))
+    throw user_error("run.not_resumable",
+                     fmt::format("nothing to resume in {}: it holds no sweep state ({}/sweep.json); run without "
+                                 "--resume to start the sweep there",
+                                 dir.string(), run_store_folder));
+  json sweep = read_sweep(dir);
+  const std::vector<std::string> found = differences(sweep, m, plugin_identities(m));
+  if (!found.empty()) {
+    constexpr std::size_t listed = 8;
+    std::string list;
+    for (std::size_t i = 0; i < std::min(listed, found.size()); ++i) list += (i ? "; " : "") + found[i];
+    if (found.size() > listed) list += fmt::format("; and {} more", found.size() - listed);
+    throw user_error("run.resume_mismatch",
+                     fmt::format("cannot resume {}: its sweep was started with other values ({}); resume it with "
+                                 "the manifest and --set/--seeds options it was started with, or start it over "
+                                 "with --force",
+                                 dir.string(), list));
+  }
+  make_record_folders(dir, m);
+  std::vector<std::string> resumes;
+  for (const json& at : member_or(sweep, "resumed_at", json::array()))
+    if (at.is_string()) resumes.push_back(at.get<std::string>());
+  resumes.push_back(std::move(resumed_at));
+  sweep["resumed_at"] = resumes;
+  write_sweep(dir, sweep);
+  return run_store(dir, member_or(sweep, "command", "").get<std::string>(),
+                   member_or(sweep, "started_at", "").get<std::string>(), std::move(resumes));
+}
+
+std::optional<std::size_t> run_store::saved_runs(const fs::path& dir) {
+  std::error_code ec;
+  if (!fs::is_regular_file(sweep_file(dir), ec)) return std::nullopt;
+  std::size_t n = 0;
+  for (fs::recursive_directory_iterator it(store_dir(dir) / "runs", ec), end; !ec && it != end; it.increment(ec))
+    if (it->path().extension() == ".run") ++n;
+  return n;
+}
+
+fs::path run_store::record_path(const manifest& m, std::size_t variant_index, std::uint64_t seed) const {
+  return store_dir(dir_) / "runs" / m.variants.at(variant_index).variant / fmt::format("{}.run", seed);
+}
+
+bool run_store::holds(const manifest& m, std::size_t variant_index, std::uint64_t seed) const {
+  std::error_code ec;
+  return fs::exists(record_path(m, variant_index, seed), ec);
+}
+
+std::optional<run_result> run_store::load(const manifest& m, std::size_t variant_index, std::uint64_t seed) const {
+  const fs::path file = record_path(m, variant_index, seed);
+  std::error_code ec;
+  if (!fs::exists(file, ec)) return std::nullopt;
+  const std::string& variant = m.variants[variant_index].variant;
+  const std::string bytes = read_whole_file(file);
+  try {
+    run_result r = decode_run(bytes, variant, seed);
+    r.variant_index = variant_index;
+    return r;
+  } catch (const std::runtime_error& e) {
+    throw user_error("run.damaged_record",
+                     fmt::format("the record of variant {} seed {} ({}) cannot be read back: {}; delete it, and "
+                                 "--resume runs that run again",
+                                 variant, seed, file.string(), e.what()));
+  }
+}
+
+void run_store::save(const manifest& m, const run_result& r) const {
+  write_file_atomically(record_path(m, r.variant_index, r.seed), encode_run(r, m.variants.at(r.variant_index).variant));
+}
+
+} // namespace imrl::runtime

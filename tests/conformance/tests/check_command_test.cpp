@@ -1,0 +1,88 @@
+// `imrl check` as a user runs it: files and ids, text and JSON, and its exit status.
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include <sys/wait.h>
+
+#include <array>
+#include <cstdio>
+#include <string>
+
+namespace {
+
+struct command_result {
+  int status;
+  std::string out;
+};
+
+/// Runs the host with `args` (and `environment` assignments before it); stdout only, unless
+/// `with_stderr`.
+command_result host(const std::string& args, const std::string& environment = "", bool with_stderr = false) {
+  const std::string command = environment + " '" + IMRL_HOST + "' " + args + (with_stderr ? " 2>&1" : " 2>/dev/null");
+  FILE* pipe = ::popen(command.c_str(), "r");
+  if (pipe == nullptr) return {-1, "popen failed"};
+  std::string out;
+  std::array<char, 4096> buf{};
+  for (std::size_t n; (n = std::fread(buf.data(), 1, buf.size(), pipe)) > 0;)
+    out.append(buf.data(), n);
+  const int raw = ::pclose(pipe);
+  return {WIFEXITED(raw) ? WEXITSTATUS(raw) : -1, out};
+}
+
+std::string fixture(const std::string& name) { return std::string("'") + FIXTURE_DIR + "/" + name + ".so'"; }
+
+TEST(CheckCommand, AGoodPluginPassesWithStatusZero) {
+  const auto r = host("check " + fixture("good_signal"));
+  EXPECT_EQ(r.status, 0) << r.out;
+  EXPECT_NE(r.out.find("fixture/good-signal-v1 (motivation, "), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("  pass  motivation.finite"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("15 passed, 0 failed, 0 skipped"), std::string::npos) << r.out;
+}
+
+TEST(CheckCommand, ABrokenPluginFailsWithStatusOneAndJsonSaysWhichCheck) {
+  const auto r = host("check --json " + fixture("infinite_signal") + " " + fixture("good_world"));
+  EXPECT_EQ(r.status, 1) << r.out;
+  const auto j = nlohmann::json::parse(r.out);
+  ASSERT_EQ(j.size(), 2U);
+  EXPECT_EQ(j[0]["id"], "fixture/infinite-signal-v1");
+  EXPECT_EQ(j[0]["passed"], false);
+  EXPECT_EQ(j[1]["passed"], true);
+  int failed = 0;
+  for (const auto& c : j[0]["checks"]) {
+    if (c["result"] != "fail") continue;
+    ++failed;
+    EXPECT_EQ(c["name"], "motivation.finite");
+    EXPECT_NE(c["actual"].get<std::string>().find("returned inf"), std::string::npos) << c.dump();
+  }
+  EXPECT_EQ(failed, 1);
+}
+
+TEST(CheckCommand, AnIdIsResolvedInTheSearchPath) {
+  const auto r = host("check --only environment.rewards fixture/wide-world-v1", "IMRL_PLUGIN_PATH='" WORLDS_DIR "'");
+  EXPECT_EQ(r.status, 0) << r.out;
+  EXPECT_NE(r.out.find("fixture/wide-world-v1 (environment, "), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("2 passed, 0 failed, 0 skipped"), std::string::npos) << r.out;
+}
+
+TEST(CheckCommand, BadInputIsRefusedWithStatusTwo) {
+  auto r = host("check no/such-plugin-v1", "", true);
+  EXPECT_EQ(r.status, 2) << r.out;
+  EXPECT_NE(r.out.find("registry.unknown_id"), std::string::npos) << r.out;
+  r = host("check ./not-here.so", "", true);
+  EXPECT_EQ(r.status, 2) << r.out;
+  EXPECT_NE(r.out.find("is neither a plugin library file nor a plugin id"), std::string::npos) << r.out;
+  r = host("check --only environment.determinsm " + fixture("good_world"), "", true);
+  EXPECT_EQ(r.status, 2) << r.out;
+  EXPECT_NE(r.out.find("did you mean environment.determinism?"), std::string::npos) << r.out;
+  r = host("check --params '[1]' " + fixture("good_world"), "", true);
+  EXPECT_EQ(r.status, 2) << r.out;
+  EXPECT_NE(r.out.find("--params must be a JSON object"), std::string::npos) << r.out;
+}
+
+TEST(CheckCommand, ParamsAreValidatedAsTheHostDoes) {
+  const auto r = host("check --only params.bounds --params '{\"bonus\": -1}' " + fixture("good_signal"));
+  EXPECT_EQ(r.status, 1) << r.out;
+  EXPECT_NE(r.out.find("/motivation/0/params/bonus"), std::string::npos) << r.out;
+}
+
+} // namespace

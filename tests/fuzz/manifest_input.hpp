@@ -1,0 +1,103 @@
+#pragma once
+// What the manifest fuzz target checks on one input, shared by the fuzz target and by the
+// regression test that replays every saved input in ordinary builds.
+//
+// An input is manifest text, optionally followed by a NUL byte and command-line overrides, one
+// per line. It is parsed, patched and resolved against the in-tree plugins, linked in. Every
+// outcome must be a resolved manifest or a user_error whose id is known and whose message names
+// the file ("fuzz.json", or the override for manifest.override); anything else (another
+// exception, a crash, a sanitizer report) is a bug.
+
+#include <imrl/runtime/errors.hpp>
+#include <imrl/runtime/manifest.hpp>
+#include <imrl/runtime/resolver.hpp>
+
+#include <count_novelty.hpp>
+#include <gridworld.hpp>
+#include <none.hpp>
+#include <options.hpp>
+#include <playworld.hpp>
+#include <q_learning.hpp>
+#include <salient_novelty.hpp>
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <array>
+#include <exception>
+#include <map>
+#include <optional>
+#include <string>
+#include <string_view>
+
+namespace imrl::fuzz {
+
+/// The in-tree plugins, linked in, as the registry would resolve them.
+class in_tree_plugins final : public runtime::plugin_resolver {
+public:
+  in_tree_plugins() {
+    for (const plugin_descriptor* d :
+         {&gridworld::descriptor(), &playworld::descriptor(), &q_learning::descriptor(), &options::descriptor(),
+          &count_novelty::descriptor(), &salient_novelty::descriptor(), &none::descriptor()})
+      plugins_.emplace(d->id, runtime::loaded_plugin::from_descriptor(*d));
+  }
+  void append_search_path(const std::vector<std::filesystem::path>&) override {}
+  std::shared_ptr<const runtime::loaded_plugin> resolve(std::string_view id) override {
+    const auto found = plugins_.find(std::string(id));
+    if (found == plugins_.end())
+      throw runtime::user_error("registry.unknown_id", fmt::format("no plugin with id '{}' in the search path", id));
+    return found->second;
+  }
+
+private:
+  std::map<std::string, std::shared_ptr<const runtime::loaded_plugin>, std::less<>> plugins_;
+};
+
+inline constexpr std::string_view input_name = "fuzz.json";
+
+/// The ids a manifest, its overrides and its plugins' resolution may fail with.
+inline bool known_id(std::string_view id) {
+  constexpr std::array<std::string_view, 15> ids{
+      "manifest.syntax",     "manifest.override",  "manifest.unknown_key", "manifest.missing_key",
+      "manifest.type",       "manifest.range",     "manifest.choice",      "manifest.kind",
+      "manifest.capability", "manifest.variant",   "manifest.conflict",    "manifest.duplicate",
+      "manifest.nothing_to_run", "manifest.too_deep", "registry.unknown_id"};
+  return std::find(ids.begin(), ids.end(), id) != ids.end();
+}
+
+/// What is wrong with how `input` is handled; nullopt when it is handled well.
+inline std::optional<std::string> manifest_input_problem(std::string_view input) {
+  const std::size_t nul = input.find('\0');
+  const runtime::manifest_source source{std::string(input_name), std::string(input.substr(0, nul)), "/nonexistent"};
+  std::vector<std::string> overrides;
+  if (nul != std::string_view::npos) {
+    std::string_view rest = input.substr(nul + 1);
+    while (!rest.empty()) {
+      const std::size_t end = std::min(rest.find('\n'), rest.size());
+      overrides.emplace_back(rest.substr(0, end));
+      rest.remove_prefix(std::min(end + 1, rest.size()));
+    }
+  }
+  try {
+    nlohmann::json doc = runtime::parse_manifest(source);
+    for (const std::string& o : overrides) runtime::apply_override(doc, o);
+    in_tree_plugins plugins;
+    const runtime::manifest m = runtime::resolve_manifest(doc, source, plugins);
+    // What the host writes: the resolved manifest as text.
+    static_cast<void>(m.resolved.dump(2));
+    if (m.variants.empty()) return "a manifest resolved with nothing to run";
+  } catch (const runtime::user_error& e) {
+    const std::string what = e.what();
+    if (!known_id(e.id())) return fmt::format("unknown error id {}: {}", e.id(), what);
+    const std::string head = "[imrl." + e.id() + "] ";
+    const std::string_view named = e.id() == "manifest.override" ? "override '" : input_name;
+    if (!what.starts_with(head + std::string(named)))
+      return fmt::format("the message does not start by naming the {}: {}",
+                         e.id() == "manifest.override" ? "override" : "file", what);
+  } catch (const std::exception& e) {
+    return fmt::format("an exception that is not a user_error: {}", e.what());
+  }
+  return std::nullopt;
+}
+
+} // namespace imrl::fuzz

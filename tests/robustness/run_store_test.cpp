@@ -1,0 +1,297 @@
+// The per-run store: records that read back bit for bit and refuse damage, the sweep's identity,
+// and what --resume refuses.
+#include "linked_plugins.hpp"
+#include "scratch.hpp"
+
+#include <imrl/runtime/results.hpp>
+#include <imrl/runtime/run_store.hpp>
+
+#include "run_record.hpp"
+
+#include <gtest/gtest.h>
+
+#include <bit>
+#include <cmath>
+#include <cstring>
+#include <limits>
+
+namespace {
+
+namespace fs = std::filesystem;
+using namespace imrl::runtime;
+using imrl::test::faulty_manifest;
+using imrl::test::read_file;
+using imrl::test::resolve_linked;
+using imrl::test::write_file;
+
+bool same_bits(double a, double b) { return std::bit_cast<std::uint64_t>(a) == std::bit_cast<std::uint64_t>(b); }
+
+void expect_identical(const run_result& a, const run_result& b) {
+  EXPECT_EQ(a.variant_index, b.variant_index);
+  EXPECT_EQ(a.seed, b.seed);
+  EXPECT_EQ(a.ok, b.ok);
+  EXPECT_EQ(a.error, b.error);
+  EXPECT_EQ(a.interrupted, b.interrupted);
+  EXPECT_TRUE(same_bits(a.seconds, b.seconds));
+  EXPECT_EQ(a.steps_done, b.steps_done);
+  EXPECT_EQ(a.event_names, b.event_names);
+  ASSERT_EQ(a.intrinsic.size(), b.intrinsic.size());
+  for (std::size_t i = 0; i < a.intrinsic.size(); ++i) {
+    EXPECT_EQ(a.intrinsic[i].step, b.intrinsic[i].step);
+    EXPECT_EQ(a.intrinsic[i].event, b.intrinsic[i].event);
+    EXPECT_TRUE(same_bits(a.intrinsic[i].reward, b.intrinsic[i].reward)) << i;
+  }
+  EXPECT_EQ(a.signal_count, b.signal_count);
+  ASSERT_EQ(a.intrinsic_raw.size(), b.intrinsic_raw.size());
+  for (std::size_t i = 0; i < a.intrinsic_raw.size(); ++i) EXPECT_TRUE(same_bits(a.intrinsic_raw[i], b.intrinsic_raw[i]));
+  ASSERT_EQ(a.evaluation.size(), b.evaluation.size());
+  for (std::size_t i = 0; i < a.evaluation.size(); ++i) {
+    EXPECT_EQ(a.evaluation[i].step, b.evaluation[i].step);
+    EXPECT_EQ(a.evaluation[i].event, b.evaluation[i].event);
+    EXPECT_EQ(a.evaluation[i].steps, b.evaluation[i].steps);
+    EXPECT_EQ(a.evaluation[i].achieved, b.evaluation[i].achieved);
+  }
+  ASSERT_EQ(a.episodes.size(), b.episodes.size());
+  for (std::size_t i = 0; i < a.episodes.size(); ++i) {
+    EXPECT_EQ(a.episodes[i].episode, b.episodes[i].episode);
+    EXPECT_EQ(a.episodes[i].start_step, b.episodes[i].start_step);
+    EXPECT_EQ(a.episodes[i].steps, b.episodes[i].steps);
+    EXPECT_TRUE(same_bits(a.episodes[i].return_ext, b.episodes[i].return_ext));
+    EXPECT_TRUE(same_bits(a.episodes[i].return_int, b.episodes[i].return_int));
+  }
+}
+
+/// A result with every field set, and doubles that a decimal round trip could get wrong.
+run_result awkward_result() {
+  run_result r;
+  r.seed = 3;
+  r.ok = false;
+  r.error = "[imrl.plugin.exception] a reason, with \"quotes\",\nand a new line";
+  r.seconds = 0.1 + 0.2;
+  r.steps_done = 1234;
+  r.event_names = {"light_on", "", "bell"};
+  r.intrinsic = {{1, 0, -0.0}, {7, 2, std::numeric_limits<double>::denorm_min()}, {9, 1, 1e308}};
+  r.signal_count = 2;
+  r.intrinsic_raw = {1.0 / 3.0, -2.5, std::nextafter(1.0, 2.0), 0.0, 5e-324, -1e-300};
+  r.evaluation = {{250, 0, 17, true}, {250, 2, 150, false}};
+  r.episodes = {{0, 0, 250, -2.49, 0.7071067811865476}, {1, 250, 3, 1.0, 0.0}};
+  return r;
+}
+
+/// `record` with `bytes` written at `offset` and its checksum made to match again.
+std::string resealed(std::string record, std::size_t offset, const std::string& bytes) {
+  record.replace(offset, bytes.size(), bytes);
+  std::uint64_t h = 0xcbf29ce484222325ULL;
+  for (std::size_t i = 0; i < record.size() - 8; ++i) {
+    h ^= static_cast<unsigned char>(record[i]);
+    h *= 0x100000001b3ULL;
+  }
+  std::memcpy(record.data() + record.size() - 8, &h, 8);
+  return record;
+}
+
+std::string decode_failure(std::string_view bytes, std::string_view variant, std::uint64_t seed) {
+  try {
+    static_cast<void>(decode_run(bytes, variant, seed));
+  } catch (const std::runtime_error& e) {
+    return e.what();
+  }
+  return "decoded";
+}
+
+TEST(RunRecord, ReadsBackEveryFieldBitForBit) {
+  const run_result r = awkward_result();
+  const std::string bytes = encode_run(r, "base");
+  expect_identical(decode_run(bytes, "base", 3), r);
+  EXPECT_EQ(encode_run(decode_run(bytes, "base", 3), "base"), bytes);
+
+  const imrl::runtime::manifest m = resolve_linked(faulty_manifest(nlohmann::json::object()), "unused");
+  const run_result trained = run_one(m.variants[0], m.root_seed, 1);
+  ASSERT_TRUE(trained.ok) << trained.error;
+  ASSERT_FALSE(trained.intrinsic.empty());
+  ASSERT_FALSE(trained.evaluation.empty());
+  expect_identical(decode_run(encode_run(trained, "base"), "base", 1), trained);
+}
+
+TEST(RunRecord, RefusesDamageSayingWhat) {
+  const std::string bytes = encode_run(awkward_result(), "base");
+  EXPECT_EQ(decode_failure("", "base", 3), "it is too short to be a record");
+  EXPECT_EQ(decode_failure(bytes.substr(0, bytes.size() / 2), "base", 3), "its checksum does not match its contents");
+  std::string flipped = bytes;
+  flipped[40] = static_cast<char>(flipped[40] ^ 1);
+  EXPECT_EQ(decode_failure(flipped, "base", 3), "its checksum does not match its contents");
+  EXPECT_EQ(decode_failure(bytes, "base", 4), "it records variant base seed 3, not variant base seed 4");
+  EXPECT_EQ(decode_failure(bytes, "other", 3), "it records variant base seed 3, not variant other seed 3");
+  // Layout: 8-byte length and "imrl-run", then the 8-byte format number.
+  std::string format_two(8, '\0');
+  format_two[0] = 2;
+  EXPECT_EQ(decode_failure(resealed(bytes, 16, format_two), "base", 3),
+            "it has record format 2, and this imrl reads format 1");
+  EXPECT_EQ(decode_failure(resealed(bytes, 8, "IMRL-RUN"), "base", 3), "it is not a run record");
+  // A count claiming more rows than the record holds never allocates them.
+  const std::string huge(8, '\xff');
+  EXPECT_EQ(decode_failure(resealed(bytes, 24, huge), "base", 3), "it ends early");
+}
+
+class RunStore : public imrl::test::scratch_test {};
+
+TEST_F(RunStore, SavesLoadsAndCountsRecords) {
+  const fs::path dir = root_ / "run";
+  const imrl::runtime::manifest m =
+      resolve_linked(faulty_manifest({{"quiet", {{"motivation", nlohmann::json::array()}}}}), dir);
+  const run_store store = run_store::create(dir, m, "imrl run faulty.json", "2026-01-31T12:00:00Z");
+  EXPECT_TRUE(fs::is_regular_file(dir / ".imrl" / "sweep.json"));
+  EXPECT_EQ(run_store::saved_runs(dir), 0U);
+  EXPECT_EQ(run_store::saved_runs(root_ / "elsewhere"), std::nullopt);
+  EXPECT_EQ(store.command(), "imrl run faulty.json");
+  EXPECT_EQ(store.started_at(), "2026-01-31T12:00:00Z");
+  EXPECT_TRUE(store.resumed_at().empty());
+
+  run_result r = awkward_result();
+  r.variant_index = 1;
+  r.seed = 1;
+  EXPECT_FALSE(store.holds(m, 1, 1));
+  EXPECT_EQ(store.load(m, 1, 1), std::nullopt);
+  store.save(m, r);
+  EXPECT_TRUE(store.holds(m, 1, 1));
+  EXPECT_FALSE(store.holds(m, 0, 1));
+  EXPECT_TRUE(fs::is_regular_file(dir / ".imrl" / "runs" / "quiet" / "1.run"));
+  expect_identical(*store.load(m, 1, 1), r);
+  EXPECT_EQ(run_store::saved_runs(dir), 1U);
+
+  // Nothing but the complete record is left in the folder.
+  for (const auto& item : fs::recursive_directory_iterator(dir))
+    EXPECT_EQ(item.path().filename().string().find(".tmp"), std::string::npos) << item.path();
+}
+
+TEST_F(RunStore, ADamagedRecordIsAnErrorNamingItsFile) {
+  const fs::path dir = root_ / "run";
+  const imrl::runtime::manifest m = resolve_linked(faulty_manifest(nlohmann::json::object()), dir);
+  const run_store store = run_store::create(dir, m, "c", "t");
+  run_result r = awkward_result();
+  r.seed = 0;
+  store.save(m, r);
+  const fs::path record = dir / ".imrl" / "runs" / "base" / "0.run";
+  fs::resize_file(record, 20);
+  try {
+    static_cast<void>(store.load(m, 0, 0));
+    FAIL() << "a damaged record loaded";
+  } catch (const user_error& e) {
+    EXPECT_EQ(e.id(), "run.damaged_record");
+    EXPECT_EQ(std::string(e.what()), "[imrl.run.damaged_record] the record of variant base seed 0 (" + record.string() +
+                                         ") cannot be read back: its checksum does not match its contents; delete "
+                                         "it, and --resume runs that run again");
+  }
+}
+
+TEST_F(RunStore, StartingOverRemovesTheEarlierSweepAndNothingElse) {
+  const fs::path dir = root_ / "run";
+  const imrl::runtime::manifest m = resolve_linked(faulty_manifest(nlohmann::json::object()), dir);
+  {
+    const run_store first = run_store::create(dir, m, "c", "t");
+    run_result r = awkward_result();
+    r.seed = 0;
+    first.save(m, r);
+  }
+  for (const char* file : run_directory_files) write_file(dir / file, "old\n");
+  write_file(dir / "notes.txt", "mine\n");
+  const run_store again = run_store::create(dir, m, "c", "t");
+  EXPECT_EQ(run_store::saved_runs(dir), 0U);
+  for (const char* file : run_directory_files) EXPECT_FALSE(fs::exists(dir / file)) << file;
+  EXPECT_EQ(read_file(dir / "notes.txt"), "mine\n");
+}
+
+std::string resume_failure(const fs::path& dir, const imrl::runtime::manifest& m) {
+  try {
+    static_cast<void>(run_store::resume(dir, m, "2026-02-01T00:00:00Z"));
+  } catch (const user_error& e) {
+    return e.what();
+  }
+  return "resumed";
+}
+
+TEST_F(RunStore, ResumeRefusesAnotherManifestNamingEachValue) {
+  const fs::path dir = root_ / "run";
+  nlohmann::json doc = faulty_manifest(nlohmann::json::object());
+  const imrl::runtime::manifest m = resolve_linked(doc, dir);
+  static_cast<void>(run_store::create(dir, m, "imrl run faulty.json", "2026-01-31T12:00:00Z"));
+
+  // The output folder may differ (the directory was moved); nothing else may.
+  const run_store same = run_store::resume(dir, resolve_linked(doc, root_ / "moved"), "2026-02-01T00:00:00Z");
+  EXPECT_EQ(same.command(), "imrl run faulty.json");
+  EXPECT_EQ(same.started_at(), "2026-01-31T12:00:00Z");
+  EXPECT_EQ(same.resumed_at(), std::vector<std::string>{"2026-02-01T00:00:00Z"});
+
+  nlohmann::json other = doc;
+  other["steps"] = 3000;
+  other["learner"]["params"]["alpha"] = 0.05;
+  other["motivation"] = nlohmann::json::array();
+  const std::string changed = resume_failure(dir, resolve_linked(other, dir));
+  const std::string head = "[imrl.run.resume_mismatch] cannot resume " + dir.string() +
+                           ": its sweep was started with other values (/learner/params/alpha: 0.2 in the run "
+                           "directory, 0.05 in this manifest; /motivation/0: {";
+  EXPECT_TRUE(changed.starts_with(head)) << changed;
+  EXPECT_NE(changed.find("... in the run directory, absent in this manifest; /steps: 2000 in the run directory, 3000 "
+                         "in this manifest); resume it with the manifest and --set/--seeds options it was started "
+                         "with, or start it over with --force"),
+            std::string::npos)
+      << changed;
+
+  nlohmann::json more_seeds = doc;
+  more_seeds["seeds"] = {{"list", {0, 1, 5}}, {"root", 11}};
+  const std::string seeds = resume_failure(dir, resolve_linked(more_seeds, dir));
+  EXPECT_NE(seeds.find("/seeds/count: 2 in the run directory, absent in this manifest"), std::string::npos) << seeds;
+  EXPECT_NE(seeds.find("/seeds/list: absent in the run directory, [0,1,5] in this manifest"), std::string::npos) << seeds;
+}
+
+TEST_F(RunStore, ResumeRefusesAPluginWhoseFileChanged) {
+  const fs::path dir = root_ / "run";
+  const imrl::runtime::manifest m = resolve_linked(faulty_manifest(nlohmann::json::object()), dir);
+  static_cast<void>(run_store::create(dir, m, "c", "t"));
+  auto sweep = nlohmann::json::parse(read_file(dir / ".imrl" / "sweep.json"));
+  sweep["plugins"]["test/faulty-world-v1"]["sha256"] = "0123abcd";
+  sweep["plugins"]["imrl/q-learning-v1"]["version"] = "0.9.0";
+  write_file(dir / ".imrl" / "sweep.json", sweep.dump());
+  EXPECT_EQ(resume_failure(dir, m),
+            "[imrl.run.resume_mismatch] cannot resume " + dir.string() +
+                ": its sweep was started with other values (plugin imrl/q-learning-v1 version: \"0.9.0\" in the run "
+                "directory, \"1.0.0\" in this manifest; plugin test/faulty-world-v1 sha256: \"0123abcd\" in the run "
+                "directory, \"\" in this manifest); resume it with the manifest and --set/--seeds options it was "
+                "started with, or start it over with --force");
+}
+
+TEST_F(RunStore, ResumeNeedsAStoreThatCanBeRead) {
+  const fs::path dir = root_ / "run";
+  const imrl::runtime::manifest m = resolve_linked(faulty_manifest(nlohmann::json::object()), dir);
+  EXPECT_EQ(resume_failure(dir, m), "[imrl.run.not_resumable] nothing to resume in " + dir.string() +
+                                        ": it holds no sweep state (.imrl/sweep.json); run without --resume to "
+                                        "start the sweep there");
+  static_cast<void>(run_store::create(dir, m, "c", "t"));
+  write_file(dir / ".imrl" / "sweep.json", "{\"format\": 1, \"manifest\": ");
+  EXPECT_EQ(resume_failure(dir, m), "[imrl.run.not_resumable] cannot resume " + dir.string() + ": its sweep state " +
+                                        (dir / ".imrl" / "sweep.json").string() +
+                                        " is damaged or from another version of imrl; start the sweep over with "
+                                        "--force");
+}
+
+TEST_F(RunStore, WritesAtomicallyOverAnOldFile) {
+  const fs::path file = path("out/a.txt");
+  write_file_atomically(file, "first\n");
+  write_file_atomically(file, "second\n");
+  EXPECT_EQ(read_file(file), "second\n");
+  std::size_t files = 0;
+  for (const auto& item : fs::directory_iterator(file.parent_path())) {
+    ++files;
+    EXPECT_EQ(item.path(), file);
+  }
+  EXPECT_EQ(files, 1U);
+  try {
+    write_file_atomically(root_ / "missing" / "a.txt", "x");
+    FAIL() << "wrote into a folder that does not exist";
+  } catch (const user_error& e) {
+    EXPECT_EQ(std::string(e.what()),
+              "[imrl.io.write] cannot write " + (root_ / "missing" / "a.txt").string() + ": No such file or directory");
+  }
+}
+
+} // namespace
