@@ -22,14 +22,16 @@ Metrics (T is the variant's number of training steps):
                                      event occurred (evaluation.csv; higher is better)
   late extrinsic return              1,000 x the extrinsic return of the episodes that start at or
                                      after step T - floor(T/10), divided by their steps
-                                     (episodes.csv; higher is better)
+                                     (episodes.csv; higher is better; shown when some episode of
+                                     the run directory has a non-zero extrinsic return)
   steps between extrinsic rewards    the steps of those late episodes divided by the number of
                                      them whose extrinsic return is positive; a seed with none
                                      counts as their steps, a lower bound (lower is better; shown
                                      when some variant was rewarded late)
   share of late steps at each value  occupancy.csv: a seed's steps at the value over its steps at
   of each recorded feature           all values of the feature (no value is better)
-The baseline is --baseline, else the manifest's top-level "baseline", else "base" when it ran,
+The acquisition steps and achievement rates are shown when evaluation.csv has rows. The baseline
+is --baseline, else the manifest's top-level "baseline", else "base" when it ran,
 else the first variant. Variants of the manifest without a successful run are left out.
 
 Writes RUN_DIR/comparison.md (the tables, with these definitions), RUN_DIR/comparison.json (the
@@ -568,9 +570,12 @@ def compare_run(run_dir, baseline, resamples, bootstrap_seed):
     # The host writes evaluation rows in catalogue order; summary.json sorts the events by name.
     events = plot.ordered_unique([row["event"] for row in evaluation] + summary_events)
     late = late_episodes(episodes, seeds, steps)
+    # Without evaluations (evaluation disabled) there is nothing to acquire or achieve, and in a
+    # world without extrinsic reward every return is zero: such groups would only say so at length.
     groups = [acquisition_group(summary, summary_path, seeds, steps, events),
-              achievement_group(evaluation, seeds, events),
-              late_return_group(late), reward_interval_group(late)]
+              achievement_group(evaluation, seeds, events)] if evaluation else []
+    if any(row["return_ext"] != 0 for row in episodes):
+        groups += [late_return_group(late), reward_interval_group(late)]
     groups = [group for group in groups if group.metrics] + occupancy_groups(occupancy, seeds)
     context = {
         "name": str(manifest.get("name", os.path.basename(os.path.abspath(run_dir)))),

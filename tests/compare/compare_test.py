@@ -423,6 +423,20 @@ class outputs_test(unittest.TestCase):
         entry = metric_of(report, "acquisition-step", "light_on")["variants"]["worse"]
         self.assertIsNone(entry["p_beats_baseline"])
 
+    def test_a_run_without_evaluations_or_extrinsic_reward_reports_only_what_it_measured(self):
+        make_run_dir(self.run_dir)
+        write_csv(os.path.join(self.run_dir, "evaluation.csv"),
+                  ("variant", "seed", "step", "event", "steps", "achieved"), [])
+        with open(os.path.join(self.run_dir, "episodes.csv"), encoding="utf-8") as stream:
+            rows = list(csv.reader(stream))
+        write_csv(os.path.join(self.run_dir, "episodes.csv"), rows[0],
+                  [row[:5] + ["0", row[6]] for row in rows[1:]])
+        result = run_compare(self.run_dir)
+        self.assertEqual(result.returncode, 0, result.stderr)
+        report = read_json(os.path.join(self.run_dir, "comparison.json"))
+        self.assertEqual([group["id"] for group in report["groups"]],
+                         ["occupancy-station", "occupancy-light"])
+
     def test_a_variant_without_values_for_a_metric_is_reported_as_such(self):
         make_run_dir(self.run_dir, occupancy=False)
         path = os.path.join(self.run_dir, "episodes.csv")

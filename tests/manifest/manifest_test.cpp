@@ -179,9 +179,64 @@ TEST(ManifestResolve, FillsEveryDefaultIntoTheResolvedManifest) {
     "output": "runs/gridworld-count",
     "plugin_path": ["plugins", "../shared/plugins"],
     "run_base": true,
-    "variants": {"fast": {"learner": {"params": {"alpha": 0.5}}}, "extrinsic-only": {"motivation": []}}
+    "variants": {"fast": {"learner": {"params": {"alpha": 0.5}}}, "extrinsic-only": {"motivation": []}},
+    "baseline": "",
+    "occupancy": {"features": [], "from": 0.75}
   })");
   EXPECT_EQ(m.resolved.dump(), expected.dump());
+}
+
+TEST(ManifestResolve, ReadsTheBaselineAndTheOccupancyFeaturesForEveryVariant) {
+  auto doc = json::parse(valid_manifest);
+  doc["baseline"] = "extrinsic-only";
+  doc["occupancy"] = {{"features", {"x", "y"}}, {"from", 0.5}};
+  fake_resolver resolver;
+  const auto m = resolve_manifest(doc, source_of(doc.dump(2)), resolver);
+  EXPECT_EQ(m.baseline, "extrinsic-only");
+  for (const auto& e : m.variants) {
+    EXPECT_EQ(e.occupancy.features, (std::vector<std::string>{"x", "y"})) << e.variant;
+    EXPECT_EQ(e.occupancy.from, 0.5) << e.variant;
+  }
+  EXPECT_EQ(m.resolved["occupancy"].dump(), R"({"features":["x","y"],"from":0.5})");
+  EXPECT_EQ(m.resolved["baseline"], "extrinsic-only");
+}
+
+/// The message resolving `valid_manifest` with `key` set to `value` (as JSON text) is refused with.
+std::string top_level_error(const std::string& key, const std::string& value) {
+  auto doc = json::parse(valid_manifest);
+  doc[key] = json::parse(value);
+  fake_resolver resolver;
+  try {
+    (void)resolve_manifest(doc, source_of(doc.dump()), resolver);
+  } catch (const imrl::runtime::user_error& e) {
+    return e.what();
+  }
+  return "resolved";
+}
+
+TEST(ManifestErrors, ABaselineMustNameAVariantThatRuns) {
+  EXPECT_EQ(top_level_error("baseline", R"("extrinsic-onyl")"),
+            "[imrl.manifest.variant] manifest.json:1: /baseline: 'extrinsic-onyl' is not a variant that runs; did you "
+            "mean 'extrinsic-only'?");
+  EXPECT_EQ(top_level_error("baseline", R"("plain")"),
+            "[imrl.manifest.variant] manifest.json:1: /baseline: 'plain' is not a variant that runs; expected one of "
+            "base, extrinsic-only, fast");
+  EXPECT_EQ(top_level_error("baseline", "3"),
+            "[imrl.manifest.type] manifest.json:1: /baseline: expected the name of a variant that runs, found 3");
+}
+
+TEST(ManifestErrors, BadOccupancySettingsNameTheirPointer) {
+  EXPECT_EQ(top_level_error("occupancy", R"(["station"])"),
+            "[imrl.manifest.type] manifest.json:1: /occupancy: expected an object {\"features\": [<feature name>, "
+            "...], \"from\": <fraction of the run>}, found an array");
+  EXPECT_EQ(top_level_error("occupancy", R"({"features": ["station", "station"]})"),
+            "[imrl.manifest.duplicate] manifest.json:1: /occupancy/features/1: feature 'station' appears twice (also "
+            "at /occupancy/features/0)");
+  EXPECT_EQ(top_level_error("occupancy", R"({"features": ["station"], "from": 1.5})"),
+            "[imrl.manifest.range] manifest.json:1: /occupancy/from: 1.5 is outside [0, 1]");
+  EXPECT_EQ(top_level_error("occupancy", R"({"feature": ["station"]})"),
+            "[imrl.manifest.unknown_key] manifest.json:1: /occupancy/feature: unknown key of occupancy; did you mean "
+            "'features'?");
 }
 
 TEST(ManifestResolve, ReadsEachSignalsNormalisationAndDecay) {
@@ -418,7 +473,7 @@ TEST(ManifestErrors, UnknownTopLevelKey) {
   EXPECT_EQ(error_of(edit(valid_manifest, R"("steps": 25000,)", R"("steps": 25000, "colour": 1,)")),
             "[imrl.manifest.unknown_key] manifest.json:6: /colour: unknown top-level key; expected one of name, "
             "description, environment, learner, motivation, steps, seeds, evaluation, output, plugin_path, "
-            "run_base, variants");
+            "run_base, variants, baseline, occupancy");
 }
 
 TEST(ManifestErrors, UnknownParameter) {

@@ -6,3 +6,11 @@ foreach(mode short full)
                    ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/playworld-${mode} ${mode})
   set_tests_properties(reproduction.playworld_${mode} PROPERTIES ENVIRONMENT "IMRL_PLUGIN_PATH=" TIMEOUT 300)
 endforeach()
+
+# The comparisons docs/comparisons.md reports, run in full and checked.
+foreach(name noisy-tv playroom)
+  add_test(NAME reproduction.${name}
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/run_comparison.sh $<TARGET_FILE:imrl> ${IMRL_SYSTEM_PYTHON}
+                   ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/${name} ${name})
+  set_tests_properties(reproduction.${name} PROPERTIES ENVIRONMENT "IMRL_PLUGIN_PATH=" TIMEOUT 600)
+endforeach()

@@ -59,6 +59,12 @@ void expect_identical(const run_result& a, const run_result& b) {
     EXPECT_TRUE(same_bits(a.episodes[i].return_ext, b.episodes[i].return_ext));
     EXPECT_TRUE(same_bits(a.episodes[i].return_int, b.episodes[i].return_int));
   }
+  ASSERT_EQ(a.occupancy.size(), b.occupancy.size());
+  for (std::size_t i = 0; i < a.occupancy.size(); ++i) {
+    EXPECT_EQ(a.occupancy[i].feature, b.occupancy[i].feature);
+    EXPECT_EQ(a.occupancy[i].value, b.occupancy[i].value);
+    EXPECT_EQ(a.occupancy[i].steps, b.occupancy[i].steps);
+  }
 }
 
 /// A result with every field set, and doubles that a decimal round trip could get wrong.
@@ -75,6 +81,7 @@ run_result awkward_result() {
   r.intrinsic_raw = {1.0 / 3.0, -2.5, std::nextafter(1.0, 2.0), 0.0, 5e-324, -1e-300};
   r.evaluation = {{250, 0, 17, true}, {250, 2, 150, false}};
   r.episodes = {{0, 0, 250, -2.49, 0.7071067811865476}, {1, 250, 3, 1.0, 0.0}};
+  r.occupancy = {{0, -1, 7}, {0, 0, 0}, {1, 3, 1LL << 40}};
   return r;
 }
 
@@ -123,10 +130,10 @@ TEST(RunRecord, RefusesDamageSayingWhat) {
   EXPECT_EQ(decode_failure(bytes, "base", 4), "it records variant base seed 3, not variant base seed 4");
   EXPECT_EQ(decode_failure(bytes, "other", 3), "it records variant base seed 3, not variant other seed 3");
   // Layout: 8-byte length and "imrl-run", then the 8-byte format number.
-  std::string format_two(8, '\0');
-  format_two[0] = 2;
-  EXPECT_EQ(decode_failure(resealed(bytes, 16, format_two), "base", 3),
-            "it has record format 2, and this imrl reads format 1");
+  std::string format_one(8, '\0');
+  format_one[0] = 1;
+  EXPECT_EQ(decode_failure(resealed(bytes, 16, format_one), "base", 3),
+            "it has record format 1, and this imrl reads format 2");
   EXPECT_EQ(decode_failure(resealed(bytes, 8, "IMRL-RUN"), "base", 3), "it is not a run record");
   // A count claiming more rows than the record holds never allocates them.
   const std::string huge(8, '\xff');

@@ -159,6 +159,82 @@ TEST(Runner, ANonFiniteRewardFailsTheRun) {
   EXPECT_NE(r.error.find("non-finite reward"), std::string::npos) << r.error;
 }
 
+// A world whose one feature, "phase", is the number of steps taken mod 3, and whose "half" feature
+// is a real: occupancy counts are then known in advance.
+class clock_world final : public environment {
+public:
+  clock_world() {
+    spec_.state_count = 3;
+    spec_.action_count = 1;
+    spec_.action_names = {"tick"};
+    spec_.features = {{"half", 0.0, 1.0}, {"phase", 0.0, 2.0}};
+  }
+  const environment_spec& spec() const noexcept override { return spec_; }
+  observation reset(std::optional<std::uint64_t>) override { return view(); }
+  step_result step(action_id) override {
+    ++t_;
+    return {view(), 0.0, {}, false, false};
+  }
+
+private:
+  observation view() {
+    features_ = {0.5, static_cast<double>(t_ % 3)};
+    return {static_cast<state_id>(t_ % 3), features_};
+  }
+  environment_spec spec_;
+  std::vector<double> features_;
+  int t_ = 0;
+};
+
+const plugin_descriptor& clock_descriptor() {
+  static const plugin_descriptor d = [] {
+    plugin_descriptor p;
+    p.kind = plugin_kind::environment;
+    p.id = "test/clock-v1";
+    p.version = "1.0.0";
+    p.summary = "counts its steps mod 3";
+    p.make_environment = [](const nlohmann::json&) -> std::unique_ptr<environment> {
+      return std::make_unique<clock_world>();
+    };
+    return p;
+  }();
+  return d;
+}
+
+experiment clock_experiment(std::vector<std::string> features) {
+  experiment e = gridworld_experiment(false, false);
+  e.environment = component_of(clock_descriptor());
+  e.steps = 11;
+  e.occupancy.features = std::move(features);
+  e.occupancy.from = 0.5;
+  return e;
+}
+
+TEST(Runner, CountsTheLateStepsAtEachValueOfARecordedFeature) {
+  // Steps 5..10 (from floor(0.5 * 11) = 5) end at phases 0, 1, 2, 0, 1, 2.
+  const run_result r = run_one(clock_experiment({"phase"}), 0, 0);
+  ASSERT_TRUE(r.ok) << r.error;
+  ASSERT_EQ(r.occupancy.size(), 3U);
+  for (std::int64_t value = 0; value < 3; ++value) {
+    const occupancy_row& row = r.occupancy[static_cast<std::size_t>(value)];
+    EXPECT_EQ(row.feature, 0U);
+    EXPECT_EQ(row.value, value);
+    EXPECT_EQ(row.steps, 2);
+  }
+  EXPECT_TRUE(run_one(clock_experiment({}), 0, 0).occupancy.empty());
+}
+
+TEST(Runner, AnOccupancyFeatureTheWorldLacksOrCannotCountFailsTheRunSayingWhy) {
+  const run_result missing = run_one(clock_experiment({"station"}), 0, 0);
+  EXPECT_FALSE(missing.ok);
+  EXPECT_EQ(missing.error, "[imrl.run.occupancy] occupancy feature 'station' is not a feature of test/clock-v1; its "
+                           "features are half, phase");
+  const run_result real = run_one(clock_experiment({"half"}), 0, 0);
+  EXPECT_FALSE(real.ok);
+  EXPECT_EQ(real.error, "[imrl.plugin.exception] plugin test/clock-v1 threw from step() at step 5: returned "
+                        "feature 0 = 0.5, which is not an integer inside its declared bounds");
+}
+
 TEST(Runner, SweepOrdersResultsByVariantThenSeedWhateverTheJobs) {
   manifest m;
   m.root_seed = 5;

@@ -21,14 +21,16 @@ namespace fs = std::filesystem;
 using json = nlohmann::json;
 using json_pointer = json::json_pointer;
 
-const std::array<std::string, 12> top_level_keys{"name",       "description", "environment", "learner",
+const std::array<std::string, 14> top_level_keys{"name",       "description", "environment", "learner",
                                                  "motivation", "steps",       "seeds",       "evaluation",
-                                                 "output",     "plugin_path", "run_base",    "variants"};
+                                                 "output",     "plugin_path", "run_base",    "variants",
+                                                 "baseline",   "occupancy"};
 /// What a variant may change; the other top-level keys describe the whole manifest.
 const std::array<std::string, 5> experiment_keys{"environment", "learner", "motivation", "steps", "evaluation"};
 const std::array<std::string, 2> component_keys{"plugin", "params"};
 const std::array<std::string, 5> signal_keys{"plugin", "params", "weight", "normalize", "decay"};
 const std::array<std::string, 3> seeds_keys{"count", "list", "root"};
+const std::array<std::string, 2> occupancy_keys{"features", "from"};
 
 /// Deeper than this, a manifest (or an override's value) is refused before it is parsed.
 constexpr std::size_t max_manifest_depth = 100;
@@ -51,7 +53,7 @@ constexpr double max_seed_count = 100000;
 const param_spec seed_count_spec{
     .name = "count", .type = param_type::integer, .default_json = "", .min = 1, .max = max_seed_count};
 const param_spec seed_index_spec{.name = "seed", .type = param_type::integer, .default_json = "0", .min = 0};
-const param_spec output_spec{.name = "output", .type = param_type::string, .default_json = ""};
+const param_spec occupancy_from_spec{.name = "from", .type = param_type::real, .default_json = "0.75", .min = 0, .max = 1};
 const std::array<param_spec, 5> evaluation_specs{{
     {.name = "enabled", .type = param_type::boolean, .default_json = "true"},
     {.name = "every", .type = param_type::integer, .default_json = "250", .min = 1},
@@ -463,6 +465,61 @@ std::string parse_failure_reason(std::string_view what) {
   return std::string(what);
 }
 
+/// The top-level `occupancy`: which features the late steps are counted by, and from when.
+occupancy_settings resolve_occupancy(const json& doc, const manifest_checker& check) {
+  occupancy_settings settings;
+  if (!doc.contains("occupancy")) return settings;
+  const json_pointer where("/occupancy");
+  const json& given = doc["occupancy"];
+  const std::string shape = R"(an object {"features": [<feature name>, ...], "from": <fraction of the run>})";
+  if (!given.is_object())
+    check.fail("manifest.type", where, fmt::format("expected {}, found {}", shape, describe_value(given)));
+  check.check_keys(given, where, occupancy_keys, "unknown key of occupancy");
+  if (!given.contains("features"))
+    check.fail("manifest.missing_key", where / "features",
+               "required key is missing; expected an array of the environment's feature names");
+  const json& features = given["features"];
+  if (!features.is_array())
+    check.fail("manifest.type", where / "features",
+               fmt::format("expected an array of the environment's feature names, found {}", describe_value(features)));
+  for (std::size_t i = 0; i < features.size(); ++i) {
+    if (!features[i].is_string() || features[i].get_ref<const std::string&>().empty())
+      check.fail("manifest.type", where / "features" / i,
+                 fmt::format("expected a feature name (a non-empty string), found {}", describe_value(features[i])));
+    const std::string name = features[i].get<std::string>();
+    const auto earlier = std::find(settings.features.begin(), settings.features.end(), name);
+    if (earlier != settings.features.end())
+      check.fail("manifest.duplicate", where / "features" / i,
+                 fmt::format("feature '{}' appears twice (also at {})", name,
+                             (where / "features" / static_cast<std::size_t>(earlier - settings.features.begin()))
+                                 .to_string()));
+    settings.features.push_back(name);
+  }
+  if (given.contains("from"))
+    settings.from = check.checked_value(occupancy_from_spec, given["from"], where / "from").get<double>();
+  return settings;
+}
+
+/// The top-level `baseline`: a variant that runs ("base" for the base manifest), or "" when absent.
+std::string resolve_baseline(const json& doc, const manifest& m, const manifest_checker& check) {
+  if (!doc.contains("baseline")) return "";
+  const json_pointer where("/baseline");
+  const json& given = doc["baseline"];
+  std::vector<std::string> names;
+  for (const experiment& e : m.variants) names.push_back(e.variant);
+  if (!given.is_string())
+    check.fail("manifest.type", where,
+               fmt::format("expected the name of a variant that runs, found {}", describe_value(given)));
+  const std::string name = given.get<std::string>();
+  if (std::find(names.begin(), names.end(), name) == names.end()) {
+    const auto close = did_you_mean(name, names);
+    check.fail("manifest.variant", where,
+               close ? fmt::format("'{}' is not a variant that runs; did you mean '{}'?", name, *close)
+                     : fmt::format("'{}' is not a variant that runs; expected one of {}", name, fmt::join(names, ", ")));
+  }
+  return name;
+}
+
 } // namespace
 
 manifest_source read_manifest_file(const std::filesystem::path& path) {
@@ -622,6 +679,12 @@ manifest resolve_manifest(const json& doc, const manifest_source& source, plugin
     merged.merge_patch(patch);
     m.variants.push_back(resolve_experiment(merged, name, check.for_variant(name, patch), plugins));
   }
+
+  const occupancy_settings occupancy = resolve_occupancy(doc, check);
+  for (experiment& e : m.variants) e.occupancy = occupancy;
+  resolved["occupancy"] = {{"features", occupancy.features}, {"from", occupancy.from}};
+  m.baseline = resolve_baseline(doc, m, check);
+  resolved["baseline"] = m.baseline;
   m.resolved = std::move(resolved);
   return m;
 }

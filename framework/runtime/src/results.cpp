@@ -209,6 +209,19 @@ void write_run_directory(const std::filesystem::path& dir, const manifest& m, co
              });
   });
 
+  const std::vector<std::string> recorded = m.variants.empty() ? std::vector<std::string>{}
+                                                                 : m.variants.front().occupancy.features;
+  if (!recorded.empty()) {
+    write_file_atomically(dir / "occupancy.csv", [&](const content_sink& sink) {
+      long_csv(sink, m, results, "variant,seed,feature,value,steps",
+               [](const run_result& r) -> const auto& { return r.occupancy; },
+               [&recorded](fmt::memory_buffer& out, const run_result&, const occupancy_row& x) {
+                 fmt::format_to(std::back_inserter(out), FMT_COMPILE("{},{},{}"), recorded.at(x.feature), x.value,
+                                x.steps);
+               });
+    });
+  }
+
   std::string runs = "variant,seed,status,reason,seconds\n";
   for (const run_result& r : results) {
     fmt::format_to(std::back_inserter(runs), "{},{},{},{},{:.3f}\n", m.variants[r.variant_index].variant, r.seed,

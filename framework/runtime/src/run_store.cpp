@@ -22,7 +22,7 @@ using json = nlohmann::json;
 
 // Bumped whenever the record layout changes: a store written by another version is refused, not
 // misread.
-constexpr std::uint32_t record_format = 1;
+constexpr std::uint32_t record_format = 2;
 constexpr std::string_view record_magic = "imrl-run";
 constexpr std::uint32_t sweep_format = 1;
 
@@ -102,6 +102,7 @@ private:
 constexpr std::uint64_t intrinsic_row_bytes = 8 + 4 + 8;
 constexpr std::uint64_t evaluation_row_bytes = 8 + 4 + 4 + 1;
 constexpr std::uint64_t episode_row_bytes = 5 * 8;
+constexpr std::uint64_t occupancy_row_bytes = 4 + 2 * 8;
 
 std::string read_whole_file(const fs::path& file) {
   std::ifstream in(file, std::ios::binary);
@@ -253,6 +254,12 @@ std::string encode_run(const run_result& r, std::string_view variant) {
     w.f64(x.return_ext);
     w.f64(x.return_int);
   }
+  w.u64(r.occupancy.size());
+  for (const occupancy_row& x : r.occupancy) {
+    w.i32(static_cast<std::int32_t>(x.feature));
+    w.i64(x.value);
+    w.i64(x.steps);
+  }
   return w.finish();
 }
 
@@ -303,6 +310,12 @@ run_result decode_run(std::string_view bytes, std::string_view variant, std::uin
     x.steps = in.i64();
     x.return_ext = in.f64();
     x.return_int = in.f64();
+  }
+  r.occupancy.resize(in.count(occupancy_row_bytes));
+  for (occupancy_row& x : r.occupancy) {
+    x.feature = static_cast<std::uint32_t>(in.i32());
+    x.value = in.i64();
+    x.steps = in.i64();
   }
   if (!in.at_end()) throw std::runtime_error("it has bytes after its last field");
   return r;

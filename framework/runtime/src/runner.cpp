@@ -107,6 +107,76 @@ event_set whole_catalogue(event_id event_count) {
   return event_set{event_count >= max_events ? ~std::uint64_t{0} : (std::uint64_t{1} << event_count) - 1};
 }
 
+/// Counts the late steps of a run by the values of the recorded features.
+class occupancy_counter {
+public:
+  occupancy_counter(const experiment& exp, const environment_spec& spec, std::string_view env_id)
+      : from_step_(static_cast<std::int64_t>(std::floor(exp.occupancy.from * static_cast<double>(exp.steps)))) {
+    for (const std::string& name : exp.occupancy.features) {
+      const auto found = std::find_if(spec.features.begin(), spec.features.end(),
+                                      [&](const feature_spec& f) { return f.name == name; });
+      if (found == spec.features.end()) {
+        std::vector<std::string> names;
+        for (const feature_spec& f : spec.features) names.push_back(f.name);
+        throw user_error("run.occupancy",
+                         fmt::format("occupancy feature '{}' is not a feature of {}; its features are {}", name,
+                                     env_id, names.empty() ? "none" : fmt::format("{}", fmt::join(names, ", "))));
+      }
+      const double low = std::ceil(found->low);
+      const double high = std::floor(found->high);
+      if (!(high - low + 1 <= static_cast<double>(max_occupancy_values)) || high < low)
+        throw user_error("run.occupancy",
+                         fmt::format("occupancy feature '{}' of {} spans [{}, {}]; a recorded feature takes integer "
+                                     "values, at most {} of them",
+                                     name, env_id, found->low, found->high, max_occupancy_values));
+      tracked_.push_back({static_cast<std::size_t>(found - spec.features.begin()), static_cast<std::int64_t>(low),
+                          counts_.size()});
+      counts_.resize(counts_.size() + static_cast<std::size_t>(high - low + 1));
+    }
+  }
+
+  /// Step t (from 0) ended in `obs`.
+  void count(std::int64_t t, const observation& obs, std::string_view env_id) {
+    if (t < from_step_) return;
+    for (const tracked& f : tracked_) {
+      const double x = obs.features[f.index];
+      const auto slot = static_cast<std::int64_t>(std::llround(x)) - f.low;
+      const std::size_t end = next_offset(f);
+      if (x != std::nearbyint(x) || slot < 0 || static_cast<std::size_t>(slot) >= end - f.offset)
+        throw plugin_error(std::string(env_id), "step",
+                           fmt::format("returned feature {} = {}, which is not an integer inside its declared bounds",
+                                       f.index, x),
+                           t);
+      ++counts_[f.offset + static_cast<std::size_t>(slot)];
+    }
+  }
+
+  [[nodiscard]] std::vector<occupancy_row> rows() const {
+    std::vector<occupancy_row> out;
+    for (std::size_t i = 0; i < tracked_.size(); ++i) {
+      const tracked& f = tracked_[i];
+      for (std::size_t k = f.offset; k < next_offset(f); ++k)
+        out.push_back({static_cast<std::uint32_t>(i), f.low + static_cast<std::int64_t>(k - f.offset), counts_[k]});
+    }
+    return out;
+  }
+
+private:
+  struct tracked {
+    std::size_t index;  // into the observation's features
+    std::int64_t low;   // the value counted at offset
+    std::size_t offset; // into counts_
+  };
+  [[nodiscard]] std::size_t next_offset(const tracked& f) const {
+    const auto i = static_cast<std::size_t>(&f - tracked_.data());
+    return i + 1 < tracked_.size() ? tracked_[i + 1].offset : counts_.size();
+  }
+
+  std::int64_t from_step_;
+  std::vector<tracked> tracked_;
+  std::vector<std::int64_t> counts_;
+};
+
 /// Evaluates the current agent without letting it learn, on its own environment instance and its
 /// own random streams, so that training never sees that it happened.
 class evaluator {
@@ -228,6 +298,8 @@ void train(const experiment& exp, std::uint64_t seed, run_result& result, std::a
                               spec.events.size());
   }
 
+  occupancy_counter occupancy(exp, spec, env_id);
+  const bool counts_occupancy = !exp.occupancy.features.empty();
   observation_buffer buffers[2]{observation_buffer(spec.features.size()), observation_buffer(spec.features.size())};
   int current = 0;
   observation obs =
@@ -247,6 +319,7 @@ void train(const experiment& exp, std::uint64_t seed, run_result& result, std::a
     const step_result r = guarded(env_id, "step", t, [&] { return c.env->step(a); });
     check_finite(r.reward_ext, env_id, "step", "reward", t);
     const observation next = buffers[1 - current].hold(r.obs, env_id, "step", t);
+    if (counts_occupancy) occupancy.count(t, next, env_id);
 
     transition tr{obs, a, next, r.reward_ext, 0.0, r.events, r.terminated, r.truncated, t};
     double reward_int = 0.0;
@@ -284,6 +357,7 @@ void train(const experiment& exp, std::uint64_t seed, run_result& result, std::a
     }
   }
   if (episode.steps > 0) result.episodes.push_back(episode);
+  result.occupancy = occupancy.rows();
   if (counter) counter->fetch_add(unreported, std::memory_order_relaxed);
 }
 

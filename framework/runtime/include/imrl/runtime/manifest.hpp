@@ -58,6 +58,16 @@ struct evaluation_settings {
   double epsilon = 0.0;       ///< the evaluation policy's random-action probability
 };
 
+/// Which features of the observation a run counts its late steps by (occupancy.csv): for each
+/// feature and each of its values, how many of the steps from `from` (a fraction of the run) on end
+/// in an observation with that value. Features are integer-valued, with at most
+/// max_occupancy_values values between their bounds.
+struct occupancy_settings {
+  std::vector<std::string> features;
+  double from = 0.75;
+};
+inline constexpr std::int64_t max_occupancy_values = 4096;
+
 /// One variant, fully resolved: what one run needs.
 struct experiment {
   std::string variant;   ///< "base" for the base manifest, else the variant's name
@@ -66,6 +76,7 @@ struct experiment {
   std::vector<component> motivation;
   std::int64_t steps = 0;
   evaluation_settings evaluation;
+  occupancy_settings occupancy; ///< the manifest's, the same for every variant
 };
 
 struct manifest {
@@ -75,6 +86,7 @@ struct manifest {
   std::filesystem::path output;          ///< the run directory (absolute)
   std::vector<std::filesystem::path> plugin_path;
   std::vector<experiment> variants;      ///< base first (unless run_base is false), then variants by name
+  std::string baseline;                  ///< the variant comparisons measure against; empty: the default
   nlohmann::json resolved;               ///< the whole manifest with every default filled in
 };
 

@@ -28,10 +28,11 @@ using content_sink = std::function<void(std::string_view piece)>;
 /// must then produce the same contents.
 void write_file_atomically(const std::filesystem::path& file, const std::function<void(const content_sink&)>& produce);
 
-/// The files write_run_directory writes, by name (the figures are the plotting script's).
-inline constexpr std::array<const char*, 7> run_directory_files{
+/// The files write_run_directory writes, by name (the figures are the plotting script's);
+/// occupancy.csv only when the manifest records occupancy.
+inline constexpr std::array<const char*, 8> run_directory_files{
     "manifest.resolved.json", "provenance.json", "episodes.csv", "intrinsic.csv",
-    "evaluation.csv",         "runs.csv",        "summary.json"};
+    "evaluation.csv",         "runs.csv",        "summary.json", "occupancy.csv"};
 
 /// Acquisition step of one event in one run: the first evaluation step at which the event is
 /// achieved and from which it is achieved in at least 8 of the 10 evaluations starting there
@@ -55,7 +56,8 @@ struct provenance_info {
 };
 
 /// Everything the run directory holds: manifest.resolved.json, provenance.json, episodes.csv,
-/// intrinsic.csv, evaluation.csv, runs.csv, summary.json.
+/// intrinsic.csv, evaluation.csv, runs.csv, summary.json and, when the manifest records
+/// occupancy, occupancy.csv.
 void write_run_directory(const std::filesystem::path& dir, const manifest& m,
                          const std::vector<run_result>& results, const provenance_info& info);
 

@@ -37,6 +37,13 @@ struct episode_row {
   double return_int;
 };
 
+/// The late steps that ended at one value of one recorded feature (occupancy.csv).
+struct occupancy_row {
+  std::uint32_t feature; ///< index into the experiment's occupancy.features
+  std::int64_t value;
+  std::int64_t steps;
+};
+
 /// What one run produced. Every field is saved, one by one, in the run's record (run_store.cpp's
 /// encode_run): a field added here must be added there too, or a resumed sweep loses it.
 struct run_result {
@@ -57,6 +64,8 @@ struct run_result {
   std::size_t signal_count = 0;
   std::vector<evaluation_row> evaluation;
   std::vector<episode_row> episodes;
+  /// For each recorded feature, in order, one row per value between its bounds.
+  std::vector<occupancy_row> occupancy;
 };
 
 /// The seed from which every stream of run (root, seed index) derives: the environment's

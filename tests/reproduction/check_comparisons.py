@@ -1,0 +1,81 @@
+#!/usr/bin/env python3
+"""Checks the comparison of a run directory of manifests/noisy-tv.json or manifests/playroom.json
+against the results docs/comparisons.md reports.
+
+Usage: check_comparisons.py noisy-tv|playroom RUN_DIR
+
+Reads RUN_DIR/comparison.json (written by `imrl compare`), prints one line per claim (PASS/FAIL
+with the measured interquartile mean and its 95% bootstrap interval over seeds) and exits 1 if
+any claim fails. The claims:
+  noisy-tv  1. the prediction-error variant spends more than 60% of the last quarter of the run at
+               the random station (station 1), the whole interval above 0.6;
+            2. so does the surprisal variant;
+            3. the signed learning-progress variant spends less than 20% there, the whole
+               interval below 0.2;
+  playroom  4. late in the run the intrinsically motivated agent needs fewer steps between
+               extrinsic rewards than the extrinsic-only agent, with intervals that do not overlap.
+"""
+import json
+import sys
+from pathlib import Path
+
+RANDOM_STATION = "1"
+
+
+class MissingResult(Exception):
+    pass
+
+
+def entry(report, group_id, metric_id, variant):
+    for group in report["groups"]:
+        for metric in group["metrics"] if group["id"] == group_id else []:
+            if metric["id"] == metric_id and variant in metric["variants"]:
+                return metric["variants"][variant]
+    raise MissingResult(f"comparison.json has no {group_id} / {metric_id} for variant {variant}")
+
+
+def describe(e):
+    return f"IQM {e['iqm']:.4g} [{e['ci'][0]:.4g}, {e['ci'][1]:.4g}] over {e['n']} seeds"
+
+
+def noisy_tv_claims(report):
+    share = lambda variant: entry(report, "occupancy-station", RANDOM_STATION, variant)  # noqa: E731
+    claims = []
+    for variant in ("prediction-error", "surprisal"):
+        e = share(variant)
+        claims.append((f"{variant} spends more than 60% of late steps at the random station",
+                       e["ci"][0] > 0.6, describe(e)))
+    e = share("learning-progress")
+    claims.append(("signed learning progress spends less than 20% of late steps at the random station",
+                   e["ci"][1] < 0.2, describe(e)))
+    return claims
+
+
+def playroom_claims(report):
+    intrinsic = entry(report, "steps-between-rewards", "steps-between-rewards", "intrinsic")
+    extrinsic = entry(report, "steps-between-rewards", "steps-between-rewards", "extrinsic-only")
+    return [("the intrinsic agent needs fewer late steps between extrinsic rewards, intervals apart",
+             intrinsic["ci"][1] < extrinsic["ci"][0],
+             f"intrinsic {describe(intrinsic)}; extrinsic-only {describe(extrinsic)}")]
+
+
+def main(argv):
+    checks = {"noisy-tv": noisy_tv_claims, "playroom": playroom_claims}
+    if len(argv) != 3 or argv[1] not in checks:
+        print(__doc__.strip().splitlines()[3], file=sys.stderr)
+        return 2
+    report = json.loads((Path(argv[2]) / "comparison.json").read_text())
+    try:
+        claims = checks[argv[1]](report)
+    except MissingResult as e:
+        print(f"FAIL  {e}")
+        return 1
+    failed = 0
+    for name, ok, measured in claims:
+        print(f"{'PASS' if ok else 'FAIL'}  {name}: {measured}")
+        failed += not ok
+    return 1 if failed else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main(sys.argv))
