@@ -7,7 +7,8 @@
 #   imrl_<name>       the MODULE library (ENTRY + the static library): hidden visibility, so the
 #                     IMRL_PLUGIN entry alias is its only exported symbol, and no undefined symbols;
 #                     once linked, the host checks its descriptor (the plugin.* and params.defaults
-#                     checks of the conformance suite), and a plugin that fails them fails its build.
+#                     checks of the conformance suite, and that it declares KIND), and a plugin that
+#                     fails them fails its build.
 # TESTS, when given and tests are on, become one GoogleTest executable linked to the static library.
 # A plugin small enough to live in its ENTRY file alone needs no SOURCES.
 # When tests are on, the plugin's conformance test <name>.conformance is registered with CTest:
@@ -49,7 +50,7 @@ function(imrl_add_plugin)
   target_link_libraries(${module} PRIVATE ${impl})
   target_compile_options(${module} PRIVATE ${imrl_plugin_compile_options})
   set_target_properties(${module} PROPERTIES PREFIX "" CXX_VISIBILITY_PRESET hidden
-                        VISIBILITY_INLINES_HIDDEN ON IMRL_PLUGIN_KIND ${arg_KIND})
+                        VISIBILITY_INLINES_HIDDEN ON)
   if(CMAKE_SYSTEM_NAME STREQUAL "Linux")
     target_link_options(${module} PRIVATE -Wl,--no-undefined)
     # libstdc++ declares namespace std with default visibility, so its inline template statics and
@@ -80,8 +81,8 @@ function(imrl_add_plugin)
     # The descriptor is checked as soon as the library is built: one the host would refuse, or a
     # malformed one, fails the build with the reason.
     add_custom_command(TARGET ${module} POST_BUILD
-                       COMMAND ${host} check --quiet --only plugin.load --only plugin.descriptor --only plugin.id
-                               --only params.defaults $<TARGET_FILE:${module}>
+                       COMMAND ${host} check --quiet --kind ${arg_KIND} --only plugin.load --only plugin.descriptor
+                               --only plugin.id --only params.defaults $<TARGET_FILE:${module}>
                        VERBATIM)
   endif()
 

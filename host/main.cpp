@@ -21,7 +21,13 @@ int main(int argc, char** argv) {
                                              add_plugins_command(app), add_describe_command(app),
                                              add_plot_command(app), add_compare_command(app), add_check_command(app),
                                              add_new_command(app)};
-  CLI11_PARSE(app, argc, argv);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    // --help and --version end here too, with status 0; a bad command line is bad input.
+    const int parser_status = app.exit(e);
+    return parser_status == 0 ? exit_ok : exit_user_error;
+  }
   try {
     for (const command_action& action : commands) {
       // An action returns -1 when its subcommand was not the one chosen.

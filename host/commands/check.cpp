@@ -24,6 +24,7 @@ struct check_settings {
   double timeout = 10.0;
   std::string params;
   std::vector<std::string> only;
+  std::string kind;
 };
 
 /// The library file `plugin` names: a file as it is, else an id resolved through the registry.
@@ -59,6 +60,8 @@ conformance::options options_of(const check_settings& s) {
                                           near ? fmt::format("; did you mean {}?", *near) : std::string()));
   }
   opts.only = s.only;
+  for (const plugin_kind kind : {plugin_kind::environment, plugin_kind::learner, plugin_kind::motivation})
+    if (s.kind == conformance::kind_name(kind)) opts.expected_kind = kind;
   return opts;
 }
 
@@ -74,6 +77,8 @@ command_action add_check_command(CLI::App& app) {
       ->check(CLI::PositiveNumber);
   cmd->add_option("--params", s->params, "Parameters to create the plugins with, over their defaults (JSON object)");
   cmd->add_option("--only", s->only, "Run only this check (repeatable), e.g. environment.determinism");
+  cmd->add_option("--kind", s->kind, "Fail plugin.load unless each plugin is of this kind")
+      ->check(CLI::IsMember({"environment", "learner", "motivation"}));
   return [cmd, s]() -> int {
     if (!*cmd) return -1;
     const conformance::options opts = options_of(*s);

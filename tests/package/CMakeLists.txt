@@ -7,7 +7,11 @@ add_test(NAME package.install COMMAND ${CMAKE_COMMAND} -E env --unset=DESTDIR
                                       ${CMAKE_COMMAND} --install ${PROJECT_BINARY_DIR} --prefix ${prefix})
 set_tests_properties(package.install PROPERTIES FIXTURES_SETUP imrl_package)
 
-set(toolchain -G ${CMAKE_GENERATOR} -DCMAKE_CXX_COMPILER=${CMAKE_CXX_COMPILER})
+# The user's projects build with this build's compiler and flags: under the sanitizers they link
+# the sanitized conformance library and must bring the sanitizer runtime themselves.
+set(toolchain -G ${CMAKE_GENERATOR} -DCMAKE_CXX_COMPILER=${CMAKE_CXX_COMPILER} "-DCMAKE_CXX_FLAGS=${CMAKE_CXX_FLAGS}"
+              "-DCMAKE_EXE_LINKER_FLAGS=${CMAKE_EXE_LINKER_FLAGS}" "-DCMAKE_SHARED_LINKER_FLAGS=${CMAKE_SHARED_LINKER_FLAGS}"
+              "-DCMAKE_MODULE_LINKER_FLAGS=${CMAKE_MODULE_LINKER_FLAGS}")
 add_test(NAME package.out_of_tree_example
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/out_of_tree_example.sh ${prefix}
                  ${PROJECT_SOURCE_DIR}/examples/out_of_tree_motivation ${CMAKE_CURRENT_BINARY_DIR}/example ${toolchain})

@@ -185,6 +185,13 @@ plugin_report check_plugin(const std::filesystem::path& path, const options& opt
   probe_result found = probe(path, opts);
   report.id = found.id;
   report.kind = found.kind;
+  if (opts.expected_kind && found.kind && *found.kind != *opts.expected_kind) {
+    found.load.result = verdict::fail;
+    found.load.expected = fmt::format("a plugin of kind {}", kind_name(*opts.expected_kind));
+    found.load.actual = fmt::format("{} declares kind {}", found.id, kind_name(*found.kind));
+    found.load.cause = "the KIND given to imrl_add_plugin (or imrl check --kind) and the descriptor's kind disagree: "
+                       "fix whichever is wrong";
+  }
   report.checks.push_back(std::move(found.load));
   const bool loaded = report.checks.front().result == verdict::pass;
   for (const catalogue_entry& e : entries()) {

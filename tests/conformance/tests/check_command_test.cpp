@@ -57,6 +57,18 @@ TEST(CheckCommand, ABrokenPluginFailsWithStatusOneAndJsonSaysWhichCheck) {
   EXPECT_EQ(failed, 1);
 }
 
+TEST(CheckCommand, AKindOtherThanTheDescriptorsFailsTheLoadCheckSayingBoth) {
+  const auto r = host("check --json --kind learner --only plugin.load " + fixture("good_signal"));
+  EXPECT_EQ(r.status, 1) << r.out;
+  const auto load = nlohmann::json::parse(r.out)[0]["checks"][0];
+  EXPECT_EQ(load["name"], "plugin.load");
+  EXPECT_EQ(load["result"], "fail");
+  EXPECT_EQ(load["expected"], "a plugin of kind learner");
+  EXPECT_EQ(load["actual"], "fixture/good-signal-v1 declares kind motivation");
+  EXPECT_EQ(host("check --kind motivation --only plugin.load " + fixture("good_signal")).status, 0);
+  EXPECT_EQ(host("check --kind widget " + fixture("good_signal")).status, 2) << "a bad command line is bad input";
+}
+
 TEST(CheckCommand, AnIdIsResolvedInTheSearchPath) {
   const auto r = host("check --only environment.rewards fixture/wide-world-v1", "IMRL_PLUGIN_PATH='" WORLDS_DIR "'");
   EXPECT_EQ(r.status, 0) << r.out;

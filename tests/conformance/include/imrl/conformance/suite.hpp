@@ -60,6 +60,9 @@ struct options {
   std::vector<std::filesystem::path> environment_path;
   /// Names of the checks to run; empty: all that apply.
   std::vector<std::string> only;
+  /// The kind the plugin is built as (imrl_add_plugin's KIND, `imrl check --kind`): a library that
+  /// declares another fails plugin.load. nullopt: any kind.
+  std::optional<plugin_kind> expected_kind;
 };
 
 /// Everything the suite found about one plugin library.
