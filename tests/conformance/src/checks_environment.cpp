@@ -109,12 +109,19 @@ std::optional<std::size_t> first_difference(const std::vector<std::uint64_t>& a,
   return std::nullopt;
 }
 
-/// Whether `call` threw an exception of type `E` with a message; what it did otherwise.
-template <class E> std::optional<std::string> refuses(const std::string& what, const std::function<void()>& call) {
+/// Whether `call` threw an exception of type `E` with a message (one that contains `mention`, when
+/// given); what it did otherwise.
+template <class E>
+std::optional<std::string> refuses(const std::string& what, const std::function<void()>& call,
+                                   const std::string& mention = "") {
   try {
     call();
   } catch (const E& e) {
-    if (std::string_view(e.what()).empty()) return fmt::format("{} threw {} with an empty message", what, type_name(e));
+    const std::string_view message = e.what();
+    if (message.empty()) return fmt::format("{} threw {} with an empty message", what, type_name(e));
+    if (message.find(mention) == std::string_view::npos)
+      return fmt::format("{} threw {} saying \"{}\", which does not name the value {}", what, type_name(e), message,
+                         mention);
     return std::nullopt;
   } catch (const std::exception& e) {
     return fmt::format("{} threw {}", what, describe_exception(e));
@@ -307,10 +314,11 @@ child_outcome environment_invalid_action(check_context& ctx) {
     env->reset(rollout_seed);
     const std::string call = fmt::format("step({})", bad);
     note_call(call);
-    if (auto problem = refuses<std::invalid_argument>(call, [&] { env->step(bad); })) problems.push_back(*problem);
+    if (auto problem = refuses<std::invalid_argument>(call, [&] { env->step(bad); }, std::to_string(bad)))
+      problems.push_back(*problem);
   }
   if (problems.empty()) return pass();
-  return fail(fmt::format("step() with an action outside [0, {}) throws std::invalid_argument saying so", count),
+  return fail(fmt::format("step() with an action outside [0, {}) throws std::invalid_argument naming the action", count),
               fmt::format("{}", fmt::join(problems, "; ")),
               "step() uses the action without checking it, e.g. as an index into a table");
 }

@@ -150,6 +150,13 @@ TEST(Broken, ASloppyDescriptorFailsTheDescriptorCheck) {
       {{"plugin.descriptor", {"version '1.0' is not a semantic version", "parameter 'noise' has no description"}}});
 }
 
+TEST(Broken, ARefusalThatDoesNotNameTheActionFailsTheInvalidActionCheck) {
+  expect_failures("terse_world",
+                  {{"environment.invalid_action",
+                    {R"(step(-1) threw std::invalid_argument saying "bad action", which does not name the value -1)",
+                     "naming the action"}}});
+}
+
 TEST(Broken, ALibraryBuiltWithDefaultVisibilityFailsTheExportsCheck) {
   expect_failures("visible_world",
                   {{"plugin.exports", {"visible_world_scale(double)", "exports only imrl_plugin_entry"}}});
