@@ -1,7 +1,8 @@
 # The manifest fuzz target (libFuzzer, clang only: built in the sanitizer build) and the replay of
 # its saved inputs through the same checks (every build).
-set(fuzz_plugins imrl_gridworld_impl imrl_playworld_impl imrl_q_learning_impl imrl_options_impl
-                 imrl_count_novelty_impl imrl_salient_novelty_impl imrl_none_impl)
+set(fuzz_plugins imrl_gridworld_impl imrl_playworld_impl imrl_playroom_impl imrl_distractor_impl
+                 imrl_q_learning_impl imrl_q_lambda_impl imrl_options_impl imrl_count_novelty_impl
+                 imrl_salient_novelty_impl imrl_surprise_impl imrl_learning_progress_impl imrl_none_impl)
 set(fuzz_definitions IMRL_FUZZ_REGRESSIONS="${CMAKE_CURRENT_SOURCE_DIR}/regressions"
                      IMRL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 

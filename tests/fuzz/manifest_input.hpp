@@ -6,19 +6,25 @@
 // per line. It is parsed, patched and resolved against the in-tree plugins, linked in. Every
 // outcome must be a resolved manifest or a user_error whose id is known and whose message names
 // the file ("fuzz.json", or the override for manifest.override); anything else (another
-// exception, a crash, a sanitizer report) is a bug.
+// exception, a crash, a sanitizer report) is a bug. A message about a value goes on to name its JSON
+// pointer and then says what is wrong.
 
 #include <imrl/runtime/errors.hpp>
 #include <imrl/runtime/manifest.hpp>
 #include <imrl/runtime/resolver.hpp>
 
 #include <count_novelty.hpp>
+#include <distractor.hpp>
 #include <gridworld.hpp>
+#include <learning_progress.hpp>
 #include <none.hpp>
 #include <options.hpp>
+#include <playroom.hpp>
 #include <playworld.hpp>
+#include <q_lambda.hpp>
 #include <q_learning.hpp>
 #include <salient_novelty.hpp>
+#include <surprise.hpp>
 
 #include <fmt/format.h>
 
@@ -37,8 +43,10 @@ class in_tree_plugins final : public runtime::plugin_resolver {
 public:
   in_tree_plugins() {
     for (const plugin_descriptor* d :
-         {&gridworld::descriptor(), &playworld::descriptor(), &q_learning::descriptor(), &options::descriptor(),
-          &count_novelty::descriptor(), &salient_novelty::descriptor(), &none::descriptor()})
+         {&gridworld::descriptor(), &playworld::descriptor(), &playroom::descriptor(), &distractor::descriptor(),
+          &q_learning::descriptor(), &q_lambda::descriptor(), &options::descriptor(), &count_novelty::descriptor(),
+          &salient_novelty::descriptor(), &surprise::descriptor(), &learning_progress::descriptor(),
+          &none::descriptor()})
       plugins_.emplace(d->id, runtime::loaded_plugin::from_descriptor(*d));
   }
   void append_search_path(const std::vector<std::filesystem::path>&) override {}
@@ -63,6 +71,20 @@ inline bool known_id(std::string_view id) {
       "manifest.capability", "manifest.variant",   "manifest.conflict",    "manifest.duplicate",
       "manifest.nothing_to_run", "manifest.too_deep", "registry.unknown_id"};
   return std::find(ids.begin(), ids.end(), id) != ids.end();
+}
+
+/// Whether `rest`, a message of error `id` after the file name, goes on ":<line>: /<pointer>: <what
+/// is wrong>" (the line where the value is found). Syntax and nesting errors give a line and column
+/// instead, an override its own text, and only the manifest as a whole has no pointer.
+inline bool names_a_pointer(std::string_view id, std::string_view rest) {
+  if (id == "manifest.syntax" || id == "manifest.too_deep" || id == "manifest.override") return true;
+  if (rest.size() > 1 && rest[0] == ':' && rest[1] >= '0' && rest[1] <= '9')
+    rest.remove_prefix(std::min(rest.find_first_not_of("0123456789", 1), rest.size()));
+  if (!rest.starts_with(": ")) return false;
+  rest.remove_prefix(2);
+  if (!rest.starts_with('/')) return id == "manifest.type" && rest.starts_with("expected the manifest to be an object");
+  const std::size_t end = rest.find(": ");
+  return end != std::string_view::npos && rest.size() > end + 2;
 }
 
 /// What is wrong with how `input` is handled; nullopt when it is handled well.
@@ -94,6 +116,9 @@ inline std::optional<std::string> manifest_input_problem(std::string_view input)
     if (!what.starts_with(head + std::string(named)))
       return fmt::format("the message does not start by naming the {}: {}",
                          e.id() == "manifest.override" ? "override" : "file", what);
+    if (!names_a_pointer(e.id(), std::string_view(what).substr(head.size() + named.size())))
+      return fmt::format("the message does not name the JSON pointer of the value and what is wrong with it: {}",
+                         what);
   } catch (const std::exception& e) {
     return fmt::format("an exception that is not a user_error: {}", e.what());
   }

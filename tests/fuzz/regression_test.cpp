@@ -85,6 +85,17 @@ TEST(FuzzRegressions, AHugeSeedCountIsARangeError) {
             "[imrl.manifest.range] fuzz.json:2: /seeds/count: 100001 is outside [1, 100000]");
 }
 
+TEST(FuzzRegressions, AMessageMustNameThePointerOfItsValueAndWhatIsWrong) {
+  using imrl::fuzz::names_a_pointer;
+  EXPECT_TRUE(names_a_pointer("manifest.range", ":7: /seeds: 0 is outside [1, 100000]"));
+  EXPECT_TRUE(names_a_pointer("manifest.range", ": /seeds/count: 100001 is outside [1, 100000]"));
+  EXPECT_TRUE(names_a_pointer("manifest.type", ":1: expected the manifest to be an object, found an array"));
+  EXPECT_TRUE(names_a_pointer("manifest.syntax", ":3:9: syntax error"));
+  EXPECT_FALSE(names_a_pointer("manifest.range", ":7: 0 is outside [1, 100000]"));
+  EXPECT_FALSE(names_a_pointer("manifest.type", ": /seeds"));
+  EXPECT_FALSE(names_a_pointer("manifest.type", " /seeds: wrong"));
+}
+
 TEST(FuzzRegressions, TheSeedManifestsResolve) {
   EXPECT_EQ(refusal(read(IMRL_SOURCE_DIR "/manifests/playworld.json")), "resolved");
   EXPECT_EQ(refusal(read(IMRL_SOURCE_DIR "/manifests/gridworld.json")), "resolved");

@@ -393,4 +393,27 @@ TEST_F(Host, PluginsListsBadFilesWithTheirReasonsAndTheGoodOnesStillWork) {
   EXPECT_EQ(run.status, 0) << run.output;
 }
 
+TEST_F(Host, CheckingABrokenFileFailsItsLoadCheckWithTheLoadersReason) {
+  const std::string image = read_file(FAULTY_WORLD_PLUGIN);
+  const fs::path half = path("half.so");
+  write_file(half, image.substr(0, image.size() / 2));
+  const command_result check = host("check --json '" + half.string() + "'");
+  EXPECT_EQ(check.status, 1) << check.output;
+  const auto report = nlohmann::json::parse(check.output.substr(check.output.find('[')));
+  const auto& load = report.at(0).at("checks").at(0);
+  EXPECT_EQ(load.at("name"), "plugin.load");
+  EXPECT_EQ(load.at("result"), "fail");
+  EXPECT_EQ(load.at("actual"), "[imrl.loader.truncated] the file is truncated: it has " +
+                                   std::to_string(image.size() / 2) + " bytes but its ELF headers describe at least " +
+                                   std::to_string(image.size()) + " (an interrupted copy or build?); build or copy it again");
+}
+
+TEST_F(Host, NewRefusesANameThatIsNotAnIdentifierSayingWhatItMayBe) {
+  const command_result made = host("new motivation 'Bell Bonus' '" + path("skeleton").string() + "'");
+  EXPECT_EQ(made.status, 2) << made.output;
+  EXPECT_EQ(made.output, "imrl: [imrl.new.name] 'Bell Bonus' is not a plugin name: give NAME or NAMESPACE/NAME in "
+                         "lowercase letters, digits, '-' and '_', starting with a letter, e.g. mylab/event-bonus\n");
+  EXPECT_FALSE(fs::exists(path("skeleton")));
+}
+
 } // namespace

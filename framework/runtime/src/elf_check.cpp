@@ -1,4 +1,4 @@
-#include "elf_check.hpp"
+#include <imrl/runtime/elf_check.hpp>
 
 #include <elf.h>
 #include <fmt/format.h>

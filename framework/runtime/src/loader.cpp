@@ -1,6 +1,6 @@
 #include <imrl/runtime/loader.hpp>
 
-#include "elf_check.hpp"
+#include <imrl/runtime/elf_check.hpp>
 
 #include <boost/dll/shared_library.hpp>
 #include <dlfcn.h>

@@ -15,6 +15,7 @@
 #include <exception>
 #include <functional>
 #include <mutex>
+#include <new>
 #include <optional>
 #include <thread>
 
@@ -294,8 +295,9 @@ void train(const experiment& exp, std::uint64_t seed, run_result& result, std::a
   std::unique_ptr<evaluator> eval;
   if (exp.evaluation.enabled) eval = std::make_unique<evaluator>(exp, seed);
   if (eval) {
-    result.evaluation.reserve(static_cast<std::size_t>(exp.steps / exp.evaluation.every + 1) *
-                              spec.events.size());
+    result.evaluation.reserve(
+        static_cast<std::size_t>(std::min<std::int64_t>(exp.steps / exp.evaluation.every + 1, std::int64_t{1} << 16)) *
+        spec.events.size());
   }
 
   occupancy_counter occupancy(exp, spec, env_id);
@@ -379,6 +381,14 @@ run_result run_one(const experiment& exp, std::uint64_t root_seed, std::uint64_t
     result = run_result{};
     result.seed = seed_index;
     result.interrupted = true;
+  } catch (const std::bad_alloc&) {
+    const std::int64_t steps_done = result.steps_done;
+    result = run_result{}; // what it had recorded goes, so that the other runs have the memory
+    result.seed = seed_index;
+    result.steps_done = steps_done;
+    result.error = fmt::format("[imrl.run.out_of_memory] the run ran out of memory after {} of {} steps; its results "
+                               "are held in memory until it ends: run fewer steps or fewer runs at a time (--jobs)",
+                               steps_done, exp.steps);
   } catch (const std::exception& e) {
     result.ok = false;
     result.error = e.what();

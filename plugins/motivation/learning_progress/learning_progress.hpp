@@ -1,6 +1,6 @@
 #pragma once
-#include "outcome_counts.hpp"
 
+#include <imrl/outcome_counts.hpp>
 #include <imrl/plugin.hpp>
 
 #include <cstddef>

@@ -4,6 +4,7 @@
 #include "exports.hpp"
 #include "workloads.hpp"
 
+#include <imrl/runtime/elf_check.hpp>
 #include <imrl/runtime/loader.hpp>
 
 #include <boost/dll/shared_library.hpp>
@@ -254,6 +255,12 @@ std::string not_repeatable(plugin_kind kind) {
 child_outcome plugin_load(check_context& ctx) {
   constexpr const char* expected = "the library loads with every symbol bound, exports imrl_plugin_entry, and "
                                    "declares this host's plugin ABI and build fingerprint";
+  // As the host does: a truncated library or one for another machine is named before the dynamic
+  // linker maps it, which would die of SIGBUS or say "No such file or directory".
+  if (auto problem = runtime::check_elf_file(ctx.path()))
+    return fail(expected, fmt::format("[imrl.{}] {}", problem->id, problem->reason),
+                "the file is damaged (a copy or build that did not finish) or built for another machine: "
+                "rebuild it here");
   boost::dll::shared_library library;
   boost::dll::fs::error_code ec;
   note_call("dlopen()");

@@ -1,10 +1,13 @@
 #pragma once
+/// A sparse count model of outcomes per key, for signals that keep their own model of the world
+/// (P(s' | s, a) or P(event | s, a) as frequencies).
+
 #include <algorithm>
 #include <cstddef>
 #include <cstdint>
 #include <vector>
 
-namespace imrl::learning_progress {
+namespace imrl {
 
 /// How often each outcome followed each key (a state-action pair), stored sparsely: per key the
 /// number of trials and a short list of (outcome, count) for the outcomes seen so far. Memory grows
@@ -60,4 +63,4 @@ private:
   std::vector<std::vector<entry>> seen_;
 };
 
-} // namespace imrl::learning_progress
+} // namespace imrl
