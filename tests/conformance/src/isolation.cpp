@@ -160,10 +160,12 @@ std::string signal_cause(int sig) {
   }
 }
 
-/// The first line of a sanitizer's report in `output`, shortened to what it found, with the name
-/// of the sanitizer: a sanitizer ends the process itself (status 1) instead of letting a signal
-/// kill it, so its report is what says what happened.
+/// What a sanitizer's report in `output` found, with the name of the sanitizer: a sanitizer ends
+/// the process itself (status 1) instead of letting a signal kill it, so its report is what says
+/// what happened. The report's first line says it best; when only the end of a long report was kept
+/// (its stack traces push the first line out), its last line, "SUMMARY: <sanitizer>: <what>", does.
 std::optional<std::string> sanitizer_finding(std::string_view output) {
+  std::optional<std::string> summed_up;
   for (std::size_t start = 0; start < output.size();) {
     const std::size_t end = std::min(output.find('\n', start), output.size());
     const std::string_view line = output.substr(start, end - start);
@@ -175,8 +177,15 @@ std::optional<std::string> sanitizer_finding(std::string_view output) {
     }
     if (const std::size_t at = line.find(": runtime error: "); at != std::string_view::npos)
       return fmt::format("UndefinedBehaviorSanitizer ({}, at {})", line.substr(at + 17), line.substr(0, at));
+    constexpr std::string_view summary = "SUMMARY: ";
+    if (const std::size_t at = line.find(summary); at != std::string_view::npos) {
+      const std::string_view rest = line.substr(at + summary.size());
+      if (const std::size_t colon = rest.find(": ");
+          colon != std::string_view::npos && rest.substr(0, colon).ends_with("Sanitizer"))
+        summed_up = fmt::format("{} ({})", rest.substr(0, colon), rest.substr(colon + 2));
+    }
   }
-  return std::nullopt;
+  return summed_up;
 }
 
 child_outcome failure(std::string_view name, std::string expected, std::string actual, std::string cause) {

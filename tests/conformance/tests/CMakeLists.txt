@@ -35,8 +35,9 @@ foreach(name good_world wide_world)
                      VERBATIM)
 endforeach()
 
-add_executable(conformance_tests suite_test.cpp check_command_test.cpp)
+add_executable(conformance_tests suite_test.cpp check_command_test.cpp isolation_test.cpp)
 target_link_libraries(conformance_tests PRIVATE imrl::conformance_suite GTest::gtest GTest::gtest_main imrl_warnings)
+target_include_directories(conformance_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/../src)
 target_compile_definitions(conformance_tests PRIVATE FIXTURE_DIR="${fixture_dir}" WORLDS_DIR="${worlds_dir}"
                            IMRL_HOST="$<TARGET_FILE:imrl>")
 add_dependencies(conformance_tests ${fixture_targets} imrl)
