@@ -58,5 +58,5 @@ else
   ASAN_OPTIONS=detect_leaks=1 \
     UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
     ctest --test-dir build-sanitize --output-on-failure -j "$jobs"
-  bash tests/fuzz/run_fuzz.sh build-sanitize 60
+  IMRL_FUZZ_SEED=1 bash tests/fuzz/run_fuzz.sh build-sanitize 60
 fi

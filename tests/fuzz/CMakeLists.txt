@@ -21,5 +21,7 @@ if(CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
   target_link_libraries(imrl_manifest_fuzz PRIVATE imrl::sdk fmt::fmt Threads::Threads ${CMAKE_DL_LIBS}
                         ${fuzz_plugins} imrl_warnings)
   target_compile_options(imrl_manifest_fuzz PRIVATE -fsanitize=fuzzer)
-  target_link_options(imrl_manifest_fuzz PRIVATE -fsanitize=fuzzer)
+  # libFuzzer brings libstdc++ in before a shared sanitizer runtime, which ASan refuses; the target
+  # loads no plugin, so the static runtime serves it.
+  target_link_options(imrl_manifest_fuzz PRIVATE -fsanitize=fuzzer -static-libsan)
 endif()

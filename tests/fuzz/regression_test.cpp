@@ -85,6 +85,16 @@ TEST(FuzzRegressions, AHugeSeedCountIsARangeError) {
             "[imrl.manifest.range] fuzz.json:2: /seeds/count: 100001 is outside [1, 100000]");
 }
 
+// Found by the fuzzer: a key with a NUL in it ("ev\u0000on") ended the message at the NUL wherever
+// it was read as a C string, so it named neither the whole key nor what was wrong. Control
+// characters in messages are written as JSON escapes.
+TEST(FuzzRegressions, AControlCharacterInAKeyIsWrittenOutInTheMessage) {
+  EXPECT_EQ(refusal(read(IMRL_FUZZ_REGRESSIONS "/nul-in-a-key.json")),
+            "[imrl.manifest.unknown_key] fuzz.json:3: /ev\\u0000on: unknown top-level key; expected one of name, "
+            "description, environment, learner, motivation, steps, seeds, evaluation, output, plugin_path, run_base, "
+            "variants, baseline, occupancy");
+}
+
 TEST(FuzzRegressions, AMessageMustNameThePointerOfItsValueAndWhatIsWrong) {
   using imrl::fuzz::names_a_pointer;
   EXPECT_TRUE(names_a_pointer("manifest.range", ":7: /seeds: 0 is outside [1, 100000]"));

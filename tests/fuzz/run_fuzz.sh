@@ -9,6 +9,9 @@ build=${1:?usage: run_fuzz.sh BUILD_DIR [SECONDS]}
 seconds=${2:-60}
 top=$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)
 mkdir -p "$build/fuzz-corpus" "$build/fuzz-artifacts"
-"$build/bin/imrl_manifest_fuzz" -max_total_time="$seconds" -timeout=10 -rss_limit_mb=2048 \
+# IMRL_FUZZ_SEED fixes libFuzzer's random seed (CI sets it, so that a run can be repeated); by
+# default each run explores differently.
+seed=${IMRL_FUZZ_SEED:-0}
+"$build/bin/imrl_manifest_fuzz" -max_total_time="$seconds" -seed="$seed" -timeout=10 -rss_limit_mb=2048 \
   -dict="$top/tests/fuzz/manifest.dict" -artifact_prefix="$build/fuzz-artifacts/" -print_final_stats=1 \
   "$build/fuzz-corpus" "$top/manifests" "$top/tests/e2e/data" "$top/tests/fuzz/regressions"
