@@ -201,11 +201,32 @@ TEST_F(RunStore, StartingOverRemovesTheEarlierSweepAndNothingElse) {
     first.save(m, r);
   }
   for (const char* file : run_directory_files) write_file(dir / file, "old\n");
+  const std::vector<fs::path> earlier{dir / "comparison.md", dir / "comparison.json",
+                                      dir / "figures" / "fig3-steps-to-event.png",
+                                      dir / "figures" / "compare-occupancy-station.svg",
+                                      dir / ".summary.json.tmp-4242-0"};
+  fs::create_directories(dir / "figures");
+  for (const fs::path& file : earlier) write_file(file, "old\n");
   write_file(dir / "notes.txt", "mine\n");
+  write_file(dir / "figures" / "sketch.png", "mine\n");
   const run_store again = run_store::create(dir, m, "c", "t");
   EXPECT_EQ(run_store::saved_runs(dir), 0U);
   for (const char* file : run_directory_files) EXPECT_FALSE(fs::exists(dir / file)) << file;
+  for (const fs::path& file : earlier) EXPECT_FALSE(fs::exists(file)) << file;
   EXPECT_EQ(read_file(dir / "notes.txt"), "mine\n");
+  EXPECT_EQ(read_file(dir / "figures" / "sketch.png"), "mine\n");
+}
+
+TEST_F(RunStore, ResumingRemovesTheTemporaryFilesOfAKilledWriter) {
+  const fs::path dir = root_ / "run";
+  const imrl::runtime::manifest m = resolve_linked(faulty_manifest(nlohmann::json::object()), dir);
+  static_cast<void>(run_store::create(dir, m, "c", "t"));
+  const fs::path stale = dir / ".episodes.csv.tmp-4242-3";
+  write_file(stale, "half a fi");
+  write_file(dir / ".notes", "mine\n");
+  static_cast<void>(run_store::resume(dir, m, "2026-02-01T00:00:00Z"));
+  EXPECT_FALSE(fs::exists(stale));
+  EXPECT_EQ(read_file(dir / ".notes"), "mine\n");
 }
 
 std::string resume_failure(const fs::path& dir, const imrl::runtime::manifest& m) {

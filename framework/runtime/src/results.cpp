@@ -8,6 +8,7 @@
 #include <chrono>
 #include <cmath>
 #include <ctime>
+#include <future>
 #include <limits>
 #include <map>
 #include <set>
@@ -33,33 +34,55 @@ std::string csv_field(std::string_view s) {
 
 const std::string& event_name(const run_result& r, event_id e) { return r.event_names.at(static_cast<std::size_t>(e)); }
 
-// A CSV file goes to its sink in chunks of about this size, so that a file of any size needs
-// a bounded amount of memory.
-constexpr std::size_t csv_chunk = std::size_t{1} << 20;
+// A CSV file's rows are formatted in pieces of at most this many rows of one run (about a
+// megabyte of text), so that a file of any size needs a bounded amount of memory.
+constexpr std::size_t csv_piece_rows = std::size_t{1} << 14;
 
 // Hands `sink` the header, then every run's rows in (variant, seed) order; `row` appends one row's
 // fields after "variant,seed,". The formats are compiled (FMT_COMPILE): the rows are most of a
-// sweep's output, and parsing a format string per row would be most of the cost of writing them.
+// sweep's output, and formatting their numbers is most of the cost of writing them. So pieces are
+// formatted two at a time, the second by a helper thread, and handed to the sink in order: the
+// file comes out the same, and two cores share the formatting.
 template <class Rows, class Format>
 void long_csv(const content_sink& sink, const manifest& m, const std::vector<run_result>& results,
               std::string_view header, Rows rows_of, Format row) {
-  fmt::memory_buffer out;
-  out.append(header);
-  out.push_back('\n');
+  struct piece {
+    const run_result* run;
+    std::size_t begin, end;
+  };
+  std::vector<piece> pieces;
   for (const run_result& r : results) {
     if (!r.ok) continue;
-    const std::string prefix = fmt::format(FMT_COMPILE("{},{},"), m.variants[r.variant_index].variant, r.seed);
-    for (const auto& x : rows_of(r)) {
+    const std::size_t n = rows_of(r).size();
+    for (std::size_t begin = 0; begin < n; begin += csv_piece_rows)
+      pieces.push_back({&r, begin, std::min(n, begin + csv_piece_rows)});
+  }
+  const auto format = [&](const piece& p, fmt::memory_buffer& out) {
+    out.clear();
+    const std::string prefix = fmt::format(FMT_COMPILE("{},{},"), m.variants[p.run->variant_index].variant, p.run->seed);
+    const auto& rows = rows_of(*p.run);
+    for (std::size_t i = p.begin; i < p.end; ++i) {
       out.append(prefix);
-      row(out, r, x);
+      row(out, *p.run, rows[i]);
       out.push_back('\n');
-      if (out.size() >= csv_chunk) {
-        sink(std::string_view(out.data(), out.size()));
-        out.clear();
-      }
+    }
+  };
+  const auto text = [](const fmt::memory_buffer& out) { return std::string_view(out.data(), out.size()); };
+
+  fmt::memory_buffer first, second;
+  first.append(header);
+  first.push_back('\n');
+  sink(text(first));
+  for (std::size_t i = 0; i < pieces.size(); i += 2) {
+    std::future<void> helper;
+    if (i + 1 < pieces.size()) helper = std::async(std::launch::async, [&, i] { format(pieces[i + 1], second); });
+    format(pieces[i], first);
+    sink(text(first));
+    if (helper.valid()) {
+      helper.get();
+      sink(text(second));
     }
   }
-  sink(std::string_view(out.data(), out.size()));
 }
 
 nlohmann::json finite_or_null(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); }

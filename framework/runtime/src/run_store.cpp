@@ -36,25 +36,50 @@ std::uint64_t checksum(std::string_view bytes) {
   return h;
 }
 
+/// Writes a record of a size known in advance at the start of `buffer`, which grows to hold it and
+/// is never shrunk: a record is most of a run's memory, and growing it by appending copied it
+/// again at every doubling, while a buffer used again for the next record costs neither an
+/// allocation nor the page faults of fresh memory.
 class record_writer {
 public:
+  /// `body_size`: the bytes of every field to come, the checksum not included.
+  record_writer(std::string& buffer, std::size_t body_size) : out_(buffer), size_(body_size + sizeof(std::uint64_t)) {
+    if (out_.size() < size_) out_.resize(size_);
+    at_ = out_.data();
+  }
   void u64(std::uint64_t v) { raw(&v, sizeof v); }
   void i64(std::int64_t v) { raw(&v, sizeof v); }
   void i32(std::int32_t v) { raw(&v, sizeof v); }
   void f64(double v) { u64(std::bit_cast<std::uint64_t>(v)); }
-  void flag(bool v) { out_.push_back(v ? '\1' : '\0'); }
+  void flag(bool v) {
+    const char byte = v ? '\1' : '\0';
+    raw(&byte, 1);
+  }
   void text(std::string_view s) {
     u64(s.size());
-    out_.append(s);
+    raw(s.data(), s.size());
   }
-  std::string finish() {
-    u64(checksum(out_));
-    return std::move(out_);
+  /// The record, once exactly `body_size` bytes were written (std::logic_error otherwise); valid
+  /// until the buffer changes.
+  std::string_view finish() {
+    const auto body = static_cast<std::size_t>(at_ - out_.data());
+    if (body + sizeof(std::uint64_t) != size_) throw std::logic_error("a run record's size was miscounted");
+    u64(checksum(std::string_view(out_.data(), body)));
+    return {out_.data(), size_};
   }
+  /// The bytes text(s) writes.
+  static constexpr std::size_t text_size(std::string_view s) noexcept { return sizeof(std::uint64_t) + s.size(); }
 
 private:
-  void raw(const void* p, std::size_t n) { out_.append(static_cast<const char*>(p), n); }
-  std::string out_;
+  void raw(const void* p, std::size_t n) {
+    if (n > size_ - static_cast<std::size_t>(at_ - out_.data()))
+      throw std::logic_error("a run record's size was miscounted");
+    std::memcpy(at_, p, n);
+    at_ += n;
+  }
+  std::string& out_;
+  std::size_t size_;
+  char* at_ = nullptr;
 };
 
 class record_reader {
@@ -216,10 +241,16 @@ void make_record_folders(const fs::path& dir, const manifest& m) {
   });
 }
 
-} // namespace
-
-std::string encode_run(const run_result& r, std::string_view variant) {
-  record_writer w;
+/// The record of `r` at the start of `buffer`; see record_writer.
+std::string_view encode_run_into(std::string& buffer, const run_result& r, std::string_view variant) {
+  constexpr std::size_t word = sizeof(std::uint64_t);
+  std::size_t size = record_writer::text_size(record_magic) + word + record_writer::text_size(variant) + word + 1 +
+                     record_writer::text_size(r.error) + 2 * word + word;
+  for (const std::string& name : r.event_names) size += record_writer::text_size(name);
+  size += word + r.intrinsic.size() * intrinsic_row_bytes + word + word + r.intrinsic_raw.size() * sizeof(double) +
+          word + r.evaluation.size() * evaluation_row_bytes + word + r.episodes.size() * episode_row_bytes + word +
+          r.occupancy.size() * occupancy_row_bytes;
+  record_writer w(buffer, size);
   w.text(record_magic);
   w.u64(record_format);
   w.text(variant);
@@ -261,6 +292,14 @@ std::string encode_run(const run_result& r, std::string_view variant) {
     w.i64(x.steps);
   }
   return w.finish();
+}
+
+} // namespace
+
+std::string encode_run(const run_result& r, std::string_view variant) {
+  std::string buffer;
+  encode_run_into(buffer, r, variant);
+  return buffer;
 }
 
 run_result decode_run(std::string_view bytes, std::string_view variant, std::uint64_t seed) {
@@ -321,11 +360,44 @@ run_result decode_run(std::string_view bytes, std::string_view variant, std::uin
   return r;
 }
 
+namespace {
+
+/// Removes what a writer killed mid-write can leave: the hidden temporary files that
+/// write_file_atomically names ".<name>.tmp-<pid>-<n>" where the file system has no unnamed files.
+void remove_stale_temporaries(const fs::path& dir) {
+  std::vector<fs::path> stale;
+  std::error_code ec;
+  for (fs::recursive_directory_iterator it(dir, ec), end; !ec && it != end; it.increment(ec)) {
+    const std::string name = it->path().filename().string();
+    if (it->is_regular_file(ec) && name.starts_with('.') && name.find(".tmp-") != std::string::npos)
+      stale.push_back(it->path());
+  }
+  for (const fs::path& file : stale) fs::remove(file);
+}
+
+/// The figures and comparison of an earlier sweep, which the plotting and comparison scripts wrote.
+void remove_earlier_figures(const fs::path& dir) {
+  for (const char* file : {"comparison.md", "comparison.json"}) fs::remove(dir / file);
+  std::error_code ec;
+  std::vector<fs::path> drawn;
+  for (fs::directory_iterator it(dir / "figures", ec), end; !ec && it != end; it.increment(ec)) {
+    const std::string name = it->path().filename().string();
+    const std::string extension = it->path().extension().string();
+    if ((name.starts_with("fig") || name.starts_with("compare-")) && (extension == ".png" || extension == ".svg"))
+      drawn.push_back(it->path());
+  }
+  for (const fs::path& file : drawn) fs::remove(file);
+}
+
+} // namespace
+
 run_store run_store::create(const fs::path& dir, const manifest& m, std::string command, std::string started_at) {
   preparing(dir, [&] {
     fs::create_directories(dir);
     fs::remove_all(store_dir(dir));
     for (const char* file : run_directory_files) fs::remove(dir / file);
+    remove_earlier_figures(dir);
+    remove_stale_temporaries(dir);
   });
   make_record_folders(dir, m);
   const json sweep = {{"format", sweep_format},   {"manifest", m.resolved},     {"plugins", plugin_identities(m)},
@@ -354,6 +426,7 @@ run_store run_store::resume(const fs::path& dir, const manifest& m, std::string 
                                  "with --force",
                                  dir.string(), list));
   }
+  preparing(dir, [&] { remove_stale_temporaries(dir); });
   make_record_folders(dir, m);
   std::vector<std::string> resumes;
   for (const json& at : member_or(sweep, "resumed_at", json::array()))
@@ -402,7 +475,10 @@ std::optional<run_result> run_store::load(const manifest& m, std::size_t variant
 }
 
 void run_store::save(const manifest& m, const run_result& r) const {
-  write_file_atomically(record_path(m, r.variant_index, r.seed), encode_run(r, m.variants.at(r.variant_index).variant));
+  // One buffer per thread, as long as the longest record it has written.
+  thread_local std::string buffer;
+  write_file_atomically(record_path(m, r.variant_index, r.seed),
+                        encode_run_into(buffer, r, m.variants.at(r.variant_index).variant));
 }
 
 } // namespace imrl::runtime

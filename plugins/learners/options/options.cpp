@@ -1,6 +1,7 @@
 #include "options.hpp"
 
 #include <algorithm>
+#include <array>
 #include <bit>
 #include <limits>
 #include <memory>
@@ -12,6 +13,9 @@ namespace imrl::options {
 namespace {
 
 constexpr std::uint64_t bit(event_id e) noexcept { return std::uint64_t{1} << e; }
+
+// Room for this many termination states in a new option's model before it is first laid out anew.
+constexpr std::size_t initial_termination_capacity = 4;
 
 constexpr param_spec parameters[] = {
     {.name = "alpha",
@@ -189,14 +193,10 @@ std::uint32_t options_learner::store(state_id s) {
   flags_.emplace_back();
   existing_.for_each([&](event_id e) {
     option_model& o = option(e);
-    o.probability.resize(std::size_t{rows_} * o.terminations.size(), 0.0);
+    o.probability.resize(std::size_t{rows_} * o.capacity, 0.0);
   });
   stored_plus_one = r + 1;
   return r;
-}
-
-std::size_t options_learner::termination_index(const option_model& o, state_id s) noexcept {
-  return static_cast<std::size_t>(std::find(o.terminations.begin(), o.terminations.end(), s) - o.terminations.begin());
 }
 
 void options_learner::begin_episode(const observation& first) {
@@ -265,27 +265,36 @@ void options_learner::observe(const transition& t) {
       here_flags.available |= bit(e);
       ++o.initiation_size;
     }
-    if ((greedy & bit(e)) != 0) update_model(e, s_row, next_row, next, t.reward_ext, continuation);
+    if ((greedy & bit(e)) != 0) update_model(e, s_row, next_row, t.reward_ext, continuation);
   });
 
   // Step 3: behaviour values. Every max on a right-hand side reads the values as they stood before
-  // this step (the cached row maxima), so the order of the updates below does not matter.
+  // this step (the cached row maxima), so the order of the updates below does not matter. A term
+  // whose probability is 0 is skipped, and so is the read of its termination state's row: the
+  // values are finite, so it could change nothing but the sign of a zero sum, which no comparison
+  // of values sees. Step 4 does the same.
+  row_changes changes(available_before, existing_.bits());
   double& q_sa = here[a];
+  double before_update = q_sa;
   q_sa += config_.alpha * (t.reward_ext + t.reward_int + config_.gamma * continuation * there[columns_] - q_sa);
+  changes.note(behavior_max, before_update, q_sa, here[columns_], false);
   event_set(existing_.bits() & here_flags.available).for_each([&](event_id e) {
     const option_model& o = option(e);
     const std::size_t k_count = o.terminations.size();
-    const double* p = o.probability.data() + std::size_t{s_row} * k_count;
+    const double* p = model_row(o, s_row);
     double target = here[slot(e) + columns_ + 1];
-    for (std::size_t k = 0; k < k_count; ++k) target += p[k] * row_at(o.termination_rows[k])[columns_];
+    for (std::size_t k = 0; k < k_count; ++k)
+      if (p[k] != 0.0) target += p[k] * o.termination_values[k][columns_];
     double& q_so = here[column_of_option(e)];
+    before_update = q_so;
     q_so += config_.alpha * (target - q_so);
+    changes.note(behavior_max, before_update, q_so, here[columns_], changes.joined(e));
   });
 
   // Step 4: option policies, by intra-option Q-learning, for every option.
-  update_option_policies(s_row, next_row, a, t.reward_ext, continuation);
+  update_option_policies(s_row, next_row, a, t.reward_ext, continuation, changes);
 
-  refresh_values(s_row);
+  refresh_values(s_row, changes);
   ++steps_;
 }
 
@@ -299,47 +308,51 @@ void options_learner::create_option(event_id e, std::uint32_t s_row, std::uint32
   o.initiation_size = 1;
   o.terminations.assign(1, next);
   o.termination_rows.assign(1, next_row);
-  if (callee_rows_.empty()) {
-    callee_rows_.resize(1);
-    callee_ends_.resize(1);
-  }
+  o.termination_values.assign(1, row_at(next_row));
+  o.termination_of_row.assign(std::size_t{next_row} + 1, 0);
+  o.termination_of_row[next_row] = 1;
   flags_[next_row].ends |= bit(e);
-  o.probability.assign(rows_, 0.0);
+  o.capacity = initial_termination_capacity;
+  o.probability.assign(std::size_t{rows_} * o.capacity, 0.0);
   existing_.insert(e);
 }
 
 void options_learner::add_termination(event_id e, std::uint32_t x_row, state_id x) {
   option_model& o = option(e);
-  const std::size_t old_count = o.terminations.size();
-  const std::size_t new_count = old_count + 1;
-  std::vector<double> grown(std::size_t{rows_} * new_count, 0.0);
-  for (std::size_t r = 0; r < rows_; ++r)
-    std::copy_n(o.probability.begin() + static_cast<std::ptrdiff_t>(r * old_count), old_count,
-                grown.begin() + static_cast<std::ptrdiff_t>(r * new_count));
-  o.probability.swap(grown);
+  const std::size_t count = o.terminations.size();
+  if (count == o.capacity) {
+    const std::size_t grown_capacity = 2 * o.capacity;
+    std::vector<double> grown(std::size_t{rows_} * grown_capacity, 0.0);
+    for (std::size_t r = 0; r < rows_; ++r)
+      std::copy_n(o.probability.begin() + static_cast<std::ptrdiff_t>(r * o.capacity), count,
+                  grown.begin() + static_cast<std::ptrdiff_t>(r * grown_capacity));
+    o.probability.swap(grown);
+    o.capacity = grown_capacity;
+  }
   flags_[x_row].ends |= bit(e);
   o.terminations.push_back(x);
   o.termination_rows.push_back(x_row);
-  callee_rows_.resize(std::max(callee_rows_.size(), new_count));
-  callee_ends_.resize(std::max(callee_ends_.size(), new_count));
+  o.termination_values.push_back(row_at(x_row));
+  if (o.termination_of_row.size() <= x_row) o.termination_of_row.resize(std::size_t{x_row} + 1, 0);
+  o.termination_of_row[x_row] = static_cast<std::uint32_t>(count + 1);
 }
 
-void options_learner::update_model(event_id e, std::uint32_t s_row, std::uint32_t next_row, state_id next,
-                                   double reward_ext, double continuation) noexcept {
+void options_learner::update_model(event_id e, std::uint32_t s_row, std::uint32_t next_row, double reward_ext,
+                                   double continuation) noexcept {
   const double alpha = config_.alpha;
   const double gamma = config_.gamma;
   option_model& o = option(e);
   const std::size_t k_count = o.terminations.size();
-  double* p = o.probability.data() + std::size_t{s_row} * k_count;
+  double* p = model_row(o, s_row);
   double& reward = row_at(s_row)[slot(e) + columns_ + 1];
   if ((flags_[next_row].ends & bit(e)) != 0) {
     // beta(s_t+1) = 1: the option ends here, so the model is gamma on this state and nothing else.
-    const std::size_t hit = termination_index(o, next);
+    const std::size_t hit = termination_index(o, next_row);
     for (std::size_t k = 0; k < k_count; ++k) p[k] += alpha * ((k == hit ? gamma : 0.0) - p[k]);
     reward += alpha * (reward_ext - reward);
   } else {
     // Element-wise, so reading and writing the same row (s_t+1 = s_t) is correct.
-    const double* p_next = o.probability.data() + std::size_t{next_row} * k_count;
+    const double* p_next = model_row(o, next_row);
     for (std::size_t k = 0; k < k_count; ++k) p[k] += alpha * (gamma * continuation * p_next[k] - p[k]);
     reward += alpha * (reward_ext + gamma * continuation * row_at(next_row)[slot(e) + columns_ + 1] - reward);
   }
@@ -347,7 +360,7 @@ void options_learner::update_model(event_id e, std::uint32_t s_row, std::uint32_
 }
 
 void options_learner::update_option_policies(std::uint32_t s_row, std::uint32_t next_row, action_id a,
-                                             double reward_ext, double continuation) noexcept {
+                                             double reward_ext, double continuation, row_changes& changes) noexcept {
   const double alpha = config_.alpha;
   const double gamma = config_.gamma;
   const double tv = config_.terminal_value;
@@ -360,44 +373,66 @@ void options_learner::update_option_policies(std::uint32_t s_row, std::uint32_t 
   existing_.for_each([&](event_id e) {
     const double beyond = (ends_next & bit(e)) != 0 ? tv : continuation * there[slot(e) + columns_];
     double& q_a = here[slot(e) + static_cast<std::size_t>(a)];
+    const double before = q_a;
     q_a += alpha * ((extrinsic ? reward_ext : 0.0) + gamma * beyond - q_a);
+    changes.note(static_cast<std::size_t>(e), before, q_a, here[slot(e) + columns_], false);
   });
 
   // Calls of the options available in s_t, through the callee's model (already discounted), by
   // every other option. No update here reads a value another one writes, so callee by callee is
-  // the same as caller by caller.
+  // the same as caller by caller. Each caller's target sums over the callee's termination states
+  // in their order, as one running sum per caller: every termination state's row is read once
+  // for all callers, and not at all where the callee's model gives it probability 0.
+  std::array<double, max_events> target; // NOLINT: each caller's entry is set before it is read
   event_set(existing_.bits() & flags_[s_row].available).for_each([&](event_id callee) {
     const option_model& c = option(callee);
     const std::size_t k_count = c.terminations.size();
-    const double* p = c.probability.data() + std::size_t{s_row} * k_count;
-    for (std::size_t k = 0; k < k_count; ++k) {
-      callee_rows_[k] = row_at(c.termination_rows[k]);
-      callee_ends_[k] = flags_[c.termination_rows[k]].ends;
-    }
+    const double* p = model_row(c, s_row);
+    const event_set callers(existing_.bits() & ~bit(callee));
     const double start = extrinsic ? here[slot(callee) + columns_ + 1] : 0.0;
+    callers.for_each([&](event_id e) { target[static_cast<std::size_t>(e)] = start; });
+    for (std::size_t k = 0; k < k_count; ++k) {
+      const double pk = p[k];
+      if (pk == 0.0) continue;
+      const double* values_k = c.termination_values[k];
+      const std::uint64_t ends_k = flags_[c.termination_rows[k]].ends;
+      callers.for_each([&](event_id e) {
+        target[static_cast<std::size_t>(e)] += pk * ((ends_k & bit(e)) != 0 ? tv : values_k[slot(e) + columns_]);
+      });
+    }
     const std::size_t call = column_of_option(callee);
-    event_set(existing_.bits() & ~bit(callee)).for_each([&](event_id e) {
-      const std::size_t own_value = slot(e) + columns_;
-      double target = start;
-      for (std::size_t k = 0; k < k_count; ++k)
-        target += p[k] * ((callee_ends_[k] & bit(e)) != 0 ? tv : callee_rows_[k][own_value]);
+    const bool joined = changes.joined(callee);
+    callers.for_each([&](event_id e) {
       double& q_call = here[slot(e) + call];
-      q_call += alpha * (target - q_call);
+      const double before = q_call;
+      q_call += alpha * (target[static_cast<std::size_t>(e)] - q_call);
+      changes.note(static_cast<std::size_t>(e), before, q_call, here[slot(e) + columns_], joined);
     });
   });
 }
 
-void options_learner::refresh_values(std::uint32_t s_row) noexcept {
+void options_learner::refresh_values(std::uint32_t s_row, const row_changes& changes) noexcept {
   double* here = row_at(s_row);
   const std::uint64_t available = flags_[s_row].available;
+  // Two running maxima over the primitives, so that consecutive comparisons do not wait for each
+  // other; a maximum does not depend on the order it is taken in.
   const auto row_max = [&](const double* values, std::uint64_t options) {
-    double best = values[0];
-    for (action_id a = 1; a < action_count_; ++a) best = std::max(best, values[a]);
-    event_set(options).for_each([&](event_id e) { best = std::max(best, values[column_of_option(e)]); });
-    return best;
+    double best = values[0], other = values[0];
+    action_id a = 1;
+    for (; a + 1 < action_count_; a += 2) {
+      best = std::max(best, values[a]);
+      other = std::max(other, values[a + 1]);
+    }
+    if (a < action_count_) best = std::max(best, values[a]);
+    event_set(options).for_each([&](event_id e) { other = std::max(other, values[column_of_option(e)]); });
+    return std::max(best, other);
   };
-  here[columns_] = row_max(here, available);
-  existing_.for_each([&](event_id e) { here[slot(e) + columns_] = row_max(here + slot(e), available & ~bit(e)); });
+  const auto refresh = [&](std::size_t i, double* values, std::uint64_t options) {
+    double& cached = values[columns_];
+    cached = changes.is_stale(i) ? row_max(values, options) : std::max(cached, changes.raised(i));
+  };
+  refresh(behavior_max, here, available);
+  existing_.for_each([&](event_id e) { refresh(static_cast<std::size_t>(e), here + slot(e), available & ~bit(e)); });
 }
 
 bool options_learner::continues(event_id e, state_id s) const noexcept {
@@ -588,7 +623,8 @@ double options_learner::option_predictor::event_probability(event_id e, state_id
   const std::uint32_t stored_plus_one = owner_.stored(state);
   if (stored_plus_one == 0) return 0.0; // a state training never saw: its model is still empty
   const option_model& o = owner_.option(e);
-  return o.probability[std::size_t{stored_plus_one - 1} * o.terminations.size() + termination_index(o, next)];
+  // next ends o_e, so training has stored its row.
+  return model_row(o, stored_plus_one - 1)[termination_index(o, owner_.stored(next) - 1)];
 }
 
 // ---------------------------------------------------------------------------------------------

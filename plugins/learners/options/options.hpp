@@ -3,7 +3,9 @@
 #include <imrl/random.hpp>
 
 #include <array>
+#include <bit>
 #include <cstdint>
+#include <limits>
 #include <memory>
 #include <span>
 #include <vector>
@@ -110,9 +112,15 @@ private:
     std::int64_t initiation_size = 0;
     std::vector<state_id> terminations; ///< beta^o = 1 exactly here, in the order they were found
     std::vector<std::uint32_t> termination_rows; ///< the stored row of each termination state
-    /// P^o(terminations[k] | s) at r * K + k for the stored row r of s (K terminations): sparse
-    /// over termination states, and only for states seen in training.
+    std::vector<const double*> termination_values; ///< the values of each termination state (rows never move)
+    /// Per stored row r: k + 1 when r holds terminations[k], else 0; as long as the last such row.
+    std::vector<std::uint32_t> termination_of_row;
+    /// P^o(terminations[k] | s) at r * capacity + k for the stored row r of s: sparse over
+    /// termination states, and only for states seen in training. Entries from K to capacity are 0;
+    /// the capacity doubles when a termination state does not fit, so that the table is laid out
+    /// anew only O(log K) times.
     std::vector<double> probability;
+    std::size_t capacity = 0;
     std::int64_t invocations = 0;   ///< times the behaviour chose o
     std::int64_t model_updates = 0; ///< steps on which a_t was greedy for o
   };
@@ -170,8 +178,17 @@ private:
   }
   /// Stores a row for s if it has none; returns its index. Rows never move once stored.
   std::uint32_t store(state_id s);
-  /// Where `s` is in o's terminations; [precondition: it is one]
-  [[nodiscard]] static std::size_t termination_index(const option_model& o, state_id s) noexcept;
+  /// Where the state of stored row r is in o's terminations; [precondition: it is one]
+  [[nodiscard]] static std::size_t termination_index(const option_model& o, std::uint32_t r) noexcept {
+    return o.termination_of_row[r] - 1;
+  }
+  /// P^o(. | s) for the stored row r of s, one entry per termination state.
+  [[nodiscard]] static const double* model_row(const option_model& o, std::uint32_t r) noexcept {
+    return o.probability.data() + std::size_t{r} * o.capacity;
+  }
+  [[nodiscard]] static double* model_row(option_model& o, std::uint32_t r) noexcept {
+    return o.probability.data() + std::size_t{r} * o.capacity;
+  }
 
   /// The existing options whose initiation set holds s, as a bitset over event ids.
   [[nodiscard]] std::uint64_t available_at(state_id s) const noexcept { return flags(s).available; }
@@ -188,13 +205,51 @@ private:
 
   void create_option(event_id e, std::uint32_t s_row, std::uint32_t next_row, state_id next, std::int64_t step);
   void add_termination(event_id e, std::uint32_t x_row, state_id x);
-  void update_model(event_id e, std::uint32_t s_row, std::uint32_t next_row, state_id next, double reward_ext,
+  void update_model(event_id e, std::uint32_t s_row, std::uint32_t next_row, double reward_ext,
                     double continuation) noexcept;
+  /// What a step did to row s_t's values, maximum by maximum (each option's Q_o, and Q_B at
+  /// behavior_max), so that refresh_values takes a maximum over the whole row again only when a
+  /// value that may have attained it fell. Otherwise the new maximum is the larger of the old one
+  /// and the values that rose or joined the maximum's range (options that became available).
+  class row_changes {
+  public:
+    /// Only the entries of the options in `existing` (and Q_B's) are set, so that a step with few
+    /// options does not pay for the whole catalogue.
+    row_changes(std::uint64_t available_before, std::uint64_t existing) noexcept
+        : available_before_(available_before) {
+      const auto clear = [this](std::size_t i) {
+        raised_[i] = -std::numeric_limits<double>::infinity();
+        stale_[i] = false;
+      };
+      clear(behavior_max);
+      for (std::uint64_t b = existing; b != 0; b &= b - 1) clear(static_cast<std::size_t>(std::countr_zero(b)));
+    }
+    /// Whether o_e became available in s_t on this step.
+    [[nodiscard]] bool joined(event_id e) const noexcept { return (available_before_ & (std::uint64_t{1} << e)) == 0; }
+    /// A value under maximum i went from `before` to `after`; `cached` is the maximum before the
+    /// step. Without branches: whether a value rises is as good as random, and a mispredicted
+    /// branch per update would cost more than the maxima it saves.
+    void note(std::size_t i, double before, double after, double cached, bool joined) noexcept {
+      const bool rises = joined | (after >= before);
+      raised_[i] = std::max(raised_[i], rises ? after : -std::numeric_limits<double>::infinity());
+      stale_[i] = stale_[i] | (!rises & (before == cached));
+    }
+    [[nodiscard]] bool is_stale(std::size_t i) const noexcept { return stale_[i]; }
+    [[nodiscard]] double raised(std::size_t i) const noexcept { return raised_[i]; }
+
+  private:
+    std::uint64_t available_before_;
+    std::array<double, max_events + 1> raised_; // NOLINT: set for the existing options and Q_B
+    std::array<bool, max_events + 1> stale_;    // NOLINT: likewise
+  };
+  static constexpr std::size_t behavior_max = max_events;
+
   /// Step 4 for every option: its primitive a_t, then its calls of the options available in s_t.
   void update_option_policies(std::uint32_t s_row, std::uint32_t next_row, action_id a, double reward_ext,
-                              double continuation) noexcept;
-  /// Recomputes the cached maxima of row s of Q_B and of every Q_o, the only row a step changes.
-  void refresh_values(std::uint32_t s_row) noexcept;
+                              double continuation, row_changes& changes) noexcept;
+  /// Brings the cached maxima of row s of Q_B and of every Q_o, the only row a step changes, up to
+  /// date with `changes`.
+  void refresh_values(std::uint32_t s_row, const row_changes& changes) noexcept;
 
   // Option execution, shared by training and the evaluation policies; reads, never writes.
   /// Ends the running options, from `first_level` up, that do not continue in s.
@@ -226,10 +281,6 @@ private:
   std::vector<state_flags> flags_;            ///< per stored row
   std::uint32_t rows_ = 0;                    ///< rows stored
   std::vector<option_model> options_;         ///< indexed by event id; only `existing_` ones are set
-  // Per termination state of the callee being updated in step 4: its row and the options ending
-  // there. Sized to the most terminations of any option, so the hot path never allocates.
-  std::vector<const double*> callee_rows_;
-  std::vector<std::uint64_t> callee_ends_;
   event_set existing_;
 
   execution_stack running_;
