@@ -296,6 +296,10 @@ TEST_F(Host, AKilledSweepResumesToTheFilesOfAnUninterruptedOne) {
   expect_resume_matches_an_uninterrupted_run(SIGKILL, "");
 }
 
+TEST_F(Host, AKilledIsolatedSweepLeavesNoRunBehindAndResumesToTheSameFiles) {
+  expect_resume_matches_an_uninterrupted_run(SIGKILL, "--isolate");
+}
+
 TEST_F(Host, AnInterruptedIsolatedSweepStopsCleanlyAndResumesToTheSameFiles) {
   expect_resume_matches_an_uninterrupted_run(SIGINT, "--isolate");
 }
