@@ -1,5 +1,7 @@
 #include "distractor.hpp"
 
+#include <imrl/param_reader.hpp>
+
 #include <algorithm>
 #include <array>
 #include <limits>
@@ -57,69 +59,8 @@ const std::array<param_spec, 18> schema{{
   throw std::invalid_argument("distractor: " + message);
 }
 
-const param_spec& schema_entry(std::string_view name) {
-  return *std::find_if(schema.begin(), schema.end(),
-                       [name](const param_spec& p) { return name == p.name; });
-}
-
-const nlohmann::json& param(const nlohmann::json& params, const char* name) {
-  if (!params.is_object()) reject("parameters must be a JSON object, not " + params.dump());
-  const auto it = params.find(name);
-  if (it == params.end()) reject("parameter '" + std::string(name) + "' is missing");
-  return *it;
-}
-
-std::int64_t read_integer(const nlohmann::json& params, const char* name) {
-  const auto& value = param(params, name);
-  if (!value.is_number_integer())
-    reject("parameter '" + std::string(name) + "' must be an integer, not " + value.dump());
-  const auto& entry = schema_entry(name);
-  if (value.is_number_unsigned() &&
-      value.get<std::uint64_t>() > std::uint64_t{std::numeric_limits<std::int64_t>::max()})
-    reject("parameter '" + std::string(name) + "' is " + value.dump() + ", too large");
-  const auto v = value.get<std::int64_t>();
-  const std::string low = std::to_string(static_cast<std::int64_t>(entry.min));
-  if (entry.max == unbounded && static_cast<double>(v) < entry.min)
-    reject("parameter '" + std::string(name) + "' is " + std::to_string(v) +
-           "; it must be at least " + low);
-  if (static_cast<double>(v) < entry.min || static_cast<double>(v) > entry.max)
-    reject("parameter '" + std::string(name) + "' is " + std::to_string(v) + ", outside [" + low +
-           ", " + std::to_string(static_cast<std::int64_t>(entry.max)) + "]");
-  return v;
-}
-
-std::int32_t read_small_integer(const nlohmann::json& params, const char* name) {
-  // Every int32 parameter has a schema range far inside int32, checked by read_integer.
-  return static_cast<std::int32_t>(read_integer(params, name));
-}
-
-double read_real(const nlohmann::json& params, const char* name) {
-  const auto& value = param(params, name);
-  if (!value.is_number())
-    reject("parameter '" + std::string(name) + "' must be a number, not " + value.dump());
-  return value.get<double>();
-}
-
-/// The index of the value among the parameter's '|'-separated choices.
-std::uint8_t read_choice(const nlohmann::json& params, const char* name) {
-  const auto& value = param(params, name);
-  const std::string_view choices = schema_entry(name).choices;
-  if (value.is_string()) {
-    const auto& text = value.get_ref<const std::string&>();
-    std::uint8_t index = 0;
-    for (std::size_t begin = 0;; ++index) {
-      const std::size_t end = std::min(choices.find('|', begin), choices.size());
-      if (choices.substr(begin, end - begin) == text) return index;
-      if (end == choices.size()) break;
-      begin = end + 1;
-    }
-  }
-  reject("parameter '" + std::string(name) + "' is " + value.dump() + "; expected one of " +
-         std::string(choices));
-}
-
-cell read_cell(const nlohmann::json& params, const char* x_name, const char* y_name) {
-  return {read_small_integer(params, x_name), read_small_integer(params, y_name)};
+cell read_cell(const param_reader& read, const char* x_name, const char* y_name) {
+  return {read.small_integer(x_name), read.small_integer(y_name)};
 }
 
 std::string cell_text(cell c) {
@@ -300,21 +241,22 @@ environment_spec make_spec(const distractor_config& c, state_id state_count) {
 } // namespace
 
 distractor_config config_from_json(const nlohmann::json& params) {
+  const param_reader read("distractor", schema, params);
   distractor_config c{};
-  c.width = read_small_integer(params, "width");
-  c.height = read_small_integer(params, "height");
-  c.random_station = read_cell(params, "random_x", "random_y");
-  c.learnable_station = read_cell(params, "learnable_x", "learnable_y");
-  c.trivial_station = read_cell(params, "trivial_x", "trivial_y");
-  c.random_sounds = read_small_integer(params, "random_sounds");
-  c.learnable_sounds = read_small_integer(params, "learnable_sounds");
-  c.cost_of_living = read_real(params, "cost_of_living");
-  c.random_reward = read_real(params, "random_reward");
-  c.learnable_reward = read_real(params, "learnable_reward");
-  c.trivial_reward = read_real(params, "trivial_reward");
-  c.time_limit = read_integer(params, "time_limit");
-  c.start = static_cast<start_mode>(read_choice(params, "start"));
-  c.start_cell = read_cell(params, "start_x", "start_y");
+  c.width = read.small_integer("width");
+  c.height = read.small_integer("height");
+  c.random_station = read_cell(read, "random_x", "random_y");
+  c.learnable_station = read_cell(read, "learnable_x", "learnable_y");
+  c.trivial_station = read_cell(read, "trivial_x", "trivial_y");
+  c.random_sounds = read.small_integer("random_sounds");
+  c.learnable_sounds = read.small_integer("learnable_sounds");
+  c.cost_of_living = read.real("cost_of_living");
+  c.random_reward = read.real("random_reward");
+  c.learnable_reward = read.real("learnable_reward");
+  c.trivial_reward = read.real("trivial_reward");
+  c.time_limit = read.integer("time_limit");
+  c.start = static_cast<start_mode>(read.choice("start"));
+  c.start_cell = read_cell(read, "start_x", "start_y");
 
   check_inside(c, c.random_station, "random_x", "random_y", "random station");
   check_inside(c, c.learnable_station, "learnable_x", "learnable_y", "learnable station");

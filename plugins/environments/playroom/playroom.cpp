@@ -1,5 +1,7 @@
 #include "playroom.hpp"
 
+#include <imrl/param_reader.hpp>
+
 #include <algorithm>
 #include <array>
 #include <limits>
@@ -77,76 +79,8 @@ constexpr std::array<std::pair<const char*, const char*>, toy_count> toy_params{
   throw std::invalid_argument("playroom: " + message);
 }
 
-const param_spec& schema_entry(std::string_view name) {
-  return *std::find_if(schema.begin(), schema.end(),
-                       [name](const param_spec& p) { return name == p.name; });
-}
-
-const nlohmann::json& param(const nlohmann::json& params, const char* name) {
-  if (!params.is_object()) reject("parameters must be a JSON object, not " + params.dump());
-  const auto it = params.find(name);
-  if (it == params.end()) reject("parameter '" + std::string(name) + "' is missing");
-  return *it;
-}
-
-std::int64_t read_integer(const nlohmann::json& params, const char* name) {
-  const auto& value = param(params, name);
-  if (!value.is_number_integer())
-    reject("parameter '" + std::string(name) + "' must be an integer, not " + value.dump());
-  const auto& entry = schema_entry(name);
-  if (value.is_number_unsigned() &&
-      value.get<std::uint64_t>() > std::uint64_t{std::numeric_limits<std::int64_t>::max()})
-    reject("parameter '" + std::string(name) + "' is " + value.dump() + ", too large");
-  const auto v = value.get<std::int64_t>();
-  const std::string low = std::to_string(static_cast<std::int64_t>(entry.min));
-  if (entry.max == unbounded && static_cast<double>(v) < entry.min)
-    reject("parameter '" + std::string(name) + "' is " + std::to_string(v) +
-           "; it must be at least " + low);
-  if (static_cast<double>(v) < entry.min || static_cast<double>(v) > entry.max)
-    reject("parameter '" + std::string(name) + "' is " + std::to_string(v) + ", outside [" + low +
-           ", " + std::to_string(static_cast<std::int64_t>(entry.max)) + "]");
-  return v;
-}
-
-std::int32_t read_small_integer(const nlohmann::json& params, const char* name) {
-  // Every int32 parameter has a schema range far inside int32, checked by read_integer.
-  return static_cast<std::int32_t>(read_integer(params, name));
-}
-
-double read_real(const nlohmann::json& params, const char* name) {
-  const auto& value = param(params, name);
-  if (!value.is_number())
-    reject("parameter '" + std::string(name) + "' must be a number, not " + value.dump());
-  return value.get<double>();
-}
-
-bool read_boolean(const nlohmann::json& params, const char* name) {
-  const auto& value = param(params, name);
-  if (!value.is_boolean())
-    reject("parameter '" + std::string(name) + "' must be true or false, not " + value.dump());
-  return value.get<bool>();
-}
-
-/// The index of the value among the parameter's '|'-separated choices.
-std::uint8_t read_choice(const nlohmann::json& params, const char* name) {
-  const auto& value = param(params, name);
-  const std::string_view choices = schema_entry(name).choices;
-  if (value.is_string()) {
-    const auto& text = value.get_ref<const std::string&>();
-    std::uint8_t index = 0;
-    for (std::size_t begin = 0;; ++index) {
-      const std::size_t end = std::min(choices.find('|', begin), choices.size());
-      if (choices.substr(begin, end - begin) == text) return index;
-      if (end == choices.size()) break;
-      begin = end + 1;
-    }
-  }
-  reject("parameter '" + std::string(name) + "' is " + value.dump() + "; expected one of " +
-         std::string(choices));
-}
-
-cell read_cell(const nlohmann::json& params, const char* x_name, const char* y_name) {
-  return {read_small_integer(params, x_name), read_small_integer(params, y_name)};
+cell read_cell(const param_reader& read, const char* x_name, const char* y_name) {
+  return {read.small_integer(x_name), read.small_integer(y_name)};
 }
 
 void check_inside(const playroom_config& c, cell place, const char* x_name, const char* y_name,
@@ -195,19 +129,20 @@ constexpr std::uint64_t event_bit(event_id e) { return std::uint64_t{1} << e; }
 } // namespace
 
 playroom_config config_from_json(const nlohmann::json& params) {
+  const param_reader read("playroom", schema, params);
   playroom_config c{};
-  c.width = read_small_integer(params, "width");
-  c.height = read_small_integer(params, "height");
-  c.layout = static_cast<layout_mode>(read_choice(params, "layout"));
+  c.width = read.small_integer("width");
+  c.height = read.small_integer("height");
+  c.layout = static_cast<layout_mode>(read.choice("layout"));
   for (std::size_t t = 0; t < toy_count; ++t)
-    c.places[t] = read_cell(params, toy_params[t].first, toy_params[t].second);
-  c.blocks_work_in_dark = read_boolean(params, "blocks_work_in_dark");
-  c.monkey_reward = read_real(params, "monkey_reward");
-  c.cost_of_living = read_real(params, "cost_of_living");
-  c.monkey_ends_episode = read_boolean(params, "monkey_ends_episode");
-  c.time_limit = read_integer(params, "time_limit");
-  c.start = static_cast<start_mode>(read_choice(params, "start"));
-  c.start_cell = read_cell(params, "start_x", "start_y");
+    c.places[t] = read_cell(read, toy_params[t].first, toy_params[t].second);
+  c.blocks_work_in_dark = read.boolean("blocks_work_in_dark");
+  c.monkey_reward = read.real("monkey_reward");
+  c.cost_of_living = read.real("cost_of_living");
+  c.monkey_ends_episode = read.boolean("monkey_ends_episode");
+  c.time_limit = read.integer("time_limit");
+  c.start = static_cast<start_mode>(read.choice("start"));
+  c.start_cell = read_cell(read, "start_x", "start_y");
 
   if (c.width * c.height < toy_count)
     reject("a " + std::to_string(c.width) + " x " + std::to_string(c.height) + " grid has " +

@@ -1,5 +1,7 @@
 #include "playworld.hpp"
 
+#include <imrl/param_reader.hpp>
+
 #include <algorithm>
 #include <array>
 #include <limits>
@@ -63,83 +65,15 @@ const std::array<param_spec, 18> schema{{
   throw std::invalid_argument("playworld: " + message);
 }
 
-const param_spec& schema_entry(std::string_view name) {
-  return *std::find_if(schema.begin(), schema.end(),
-                       [name](const param_spec& p) { return name == p.name; });
-}
-
-const nlohmann::json& param(const nlohmann::json& params, const char* name) {
-  if (!params.is_object()) reject("parameters must be a JSON object, not " + params.dump());
-  const auto it = params.find(name);
-  if (it == params.end()) reject("parameter '" + std::string(name) + "' is missing");
-  return *it;
-}
-
-std::int64_t read_integer(const nlohmann::json& params, const char* name) {
-  const auto& value = param(params, name);
-  if (!value.is_number_integer())
-    reject("parameter '" + std::string(name) + "' must be an integer, not " + value.dump());
-  const auto& entry = schema_entry(name);
-  if (value.is_number_unsigned() &&
-      value.get<std::uint64_t>() > std::uint64_t{std::numeric_limits<std::int64_t>::max()})
-    reject("parameter '" + std::string(name) + "' is " + value.dump() + ", too large");
-  const auto v = value.get<std::int64_t>();
-  const std::string low = std::to_string(static_cast<std::int64_t>(entry.min));
-  if (entry.max == unbounded && static_cast<double>(v) < entry.min)
-    reject("parameter '" + std::string(name) + "' is " + std::to_string(v) +
-           "; it must be at least " + low);
-  if (static_cast<double>(v) < entry.min || static_cast<double>(v) > entry.max)
-    reject("parameter '" + std::string(name) + "' is " + std::to_string(v) + ", outside [" + low +
-           ", " + std::to_string(static_cast<std::int64_t>(entry.max)) + "]");
-  return v;
-}
-
-std::int32_t read_small_integer(const nlohmann::json& params, const char* name) {
-  // Every int32 parameter has a schema range far inside int32, checked by read_integer.
-  return static_cast<std::int32_t>(read_integer(params, name));
-}
-
-double read_real(const nlohmann::json& params, const char* name) {
-  const auto& value = param(params, name);
-  if (!value.is_number())
-    reject("parameter '" + std::string(name) + "' must be a number, not " + value.dump());
-  return value.get<double>();
-}
-
-bool read_boolean(const nlohmann::json& params, const char* name) {
-  const auto& value = param(params, name);
-  if (!value.is_boolean())
-    reject("parameter '" + std::string(name) + "' must be true or false, not " + value.dump());
-  return value.get<bool>();
-}
-
-/// The index of the value among the parameter's '|'-separated choices.
-std::uint8_t read_choice(const nlohmann::json& params, const char* name) {
-  const auto& value = param(params, name);
-  const std::string_view choices = schema_entry(name).choices;
-  if (value.is_string()) {
-    const auto& text = value.get_ref<const std::string&>();
-    std::uint8_t index = 0;
-    for (std::size_t begin = 0;; ++index) {
-      const std::size_t end = std::min(choices.find('|', begin), choices.size());
-      if (choices.substr(begin, end - begin) == text) return index;
-      if (end == choices.size()) break;
-      begin = end + 1;
-    }
-  }
-  reject("parameter '" + std::string(name) + "' is " + value.dump() + "; expected one of " +
-         std::string(choices));
-}
-
 const char* direction_name(direction d) {
   constexpr std::array<const char*, 4> names{"north", "east", "south", "west"};
   return names[static_cast<std::size_t>(d)];
 }
 
-wall_place read_place(const nlohmann::json& params, const char* wall_name,
+wall_place read_place(const param_reader& read, const char* wall_name,
                       const char* offset_name) {
-  return {static_cast<direction>(read_choice(params, wall_name)),
-          read_small_integer(params, offset_name)};
+  return {static_cast<direction>(read.choice(wall_name)),
+          read.small_integer(offset_name)};
 }
 
 bool along_row(direction wall) { return wall == direction::north || wall == direction::south; }
@@ -342,22 +276,23 @@ environment_spec make_spec(const playworld_config& c, state_id state_count) {
 } // namespace
 
 playworld_config config_from_json(const nlohmann::json& params) {
+  const param_reader read("playworld", schema, params);
   playworld_config c{};
-  c.room_width = read_small_integer(params, "room_width");
-  c.room_height = read_small_integer(params, "room_height");
-  c.door_row = read_small_integer(params, "door_row");
-  c.light_panel = read_place(params, "light_panel_wall", "light_panel_offset");
-  c.door_panel = read_place(params, "door_panel_wall", "door_panel_offset");
-  c.charger = read_place(params, "charger_wall", "charger_offset");
-  c.right_room_light = static_cast<right_room_lighting>(read_choice(params, "right_room_light"));
-  c.charger_glows = read_boolean(params, "charger_glows");
-  c.cost_of_living = read_real(params, "cost_of_living");
-  c.charge_reward = read_real(params, "charge_reward");
-  c.kidnap_period = read_integer(params, "kidnap_period");
-  c.start = static_cast<start_mode>(read_choice(params, "start"));
-  c.start_x = read_small_integer(params, "start_x");
-  c.start_y = read_small_integer(params, "start_y");
-  c.start_heading = static_cast<direction>(read_choice(params, "start_heading"));
+  c.room_width = read.small_integer("room_width");
+  c.room_height = read.small_integer("room_height");
+  c.door_row = read.small_integer("door_row");
+  c.light_panel = read_place(read, "light_panel_wall", "light_panel_offset");
+  c.door_panel = read_place(read, "door_panel_wall", "door_panel_offset");
+  c.charger = read_place(read, "charger_wall", "charger_offset");
+  c.right_room_light = static_cast<right_room_lighting>(read.choice("right_room_light"));
+  c.charger_glows = read.boolean("charger_glows");
+  c.cost_of_living = read.real("cost_of_living");
+  c.charge_reward = read.real("charge_reward");
+  c.kidnap_period = read.integer("kidnap_period");
+  c.start = static_cast<start_mode>(read.choice("start"));
+  c.start_x = read.small_integer("start_x");
+  c.start_y = read.small_integer("start_y");
+  c.start_heading = static_cast<direction>(read.choice("start_heading"));
 
   if (c.door_row >= c.room_height)
     reject("door_row " + std::to_string(c.door_row) +
