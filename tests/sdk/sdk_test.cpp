@@ -52,6 +52,21 @@ TEST(Rng, BelowAndUniformStayInRangeAndCoverIt) {
   for (int c : counts) EXPECT_NEAR(c, 10000, 500);
 }
 
+TEST(ArgmaxWithRandomTies, PicksEachTiedMaximumAlikeAndDrawsOnlyAtTies) {
+  const std::vector<double> values{1.0, 3.0, 2.0, 3.0, 3.0};
+  imrl::rng random(7);
+  std::array<int, 5> picked{};
+  for (int i = 0; i < 3000; ++i) ++picked[imrl::argmax_with_random_ties(values, random)];
+  EXPECT_EQ(picked[0] + picked[2], 0);
+  for (const std::size_t tied : {1U, 3U, 4U}) EXPECT_NEAR(picked[tied], 1000, 100) << tied;
+
+  const std::vector<double> distinct{0.5, 2.0, -1.0};
+  imrl::rng untouched(7);
+  const imrl::rng before = untouched;
+  EXPECT_EQ(imrl::argmax_with_random_ties(distinct, untouched), 1U);
+  EXPECT_EQ(untouched(), imrl::rng(before)()) << "no tie, no draw";
+}
+
 TEST(DeriveSeed, DistinctTagsAndIndicesGiveDistinctStreams) {
   EXPECT_NE(imrl::derive_seed(1, "environment"), imrl::derive_seed(1, "learner"));
   EXPECT_NE(imrl::derive_seed(1, std::uint64_t{0}), imrl::derive_seed(1, std::uint64_t{1}));

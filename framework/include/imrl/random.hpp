@@ -2,7 +2,9 @@
 /// Deterministic random numbers for plugins and the host. Same seed, same stream, on every
 /// standard library (std:: distributions are implementation-defined, so none are used here).
 
+#include <cstddef>
 #include <cstdint>
+#include <span>
 #include <string_view>
 
 namespace imrl {
@@ -65,5 +67,25 @@ private:
   static constexpr std::uint64_t rotl(std::uint64_t x, int k) noexcept { return (x << k) | (x >> (64 - k)); }
   std::uint64_t s_[4]{};
 };
+
+/// The index of a largest of `values` (not empty), ties broken uniformly at random. One pass,
+/// reservoir style: the k-th value tied with the best so far replaces the choice with probability
+/// 1/k, which leaves each of the final ties chosen with equal probability; a draw is made only at
+/// a tie.
+[[nodiscard]] inline std::size_t argmax_with_random_ties(std::span<const double> values, rng& random) noexcept {
+  std::size_t chosen = 0;
+  double best = values[0];
+  std::uint64_t ties = 1;
+  for (std::size_t i = 1; i < values.size(); ++i) {
+    if (values[i] > best) {
+      best = values[i];
+      chosen = i;
+      ties = 1;
+    } else if (values[i] == best && random.below(++ties) == 0) {
+      chosen = i;
+    }
+  }
+  return chosen;
+}
 
 } // namespace imrl

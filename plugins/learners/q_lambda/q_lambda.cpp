@@ -94,24 +94,6 @@ q_lambda_config config_from_json(const nlohmann::json& params) {
   };
 }
 
-action_id greedy_action(std::span<const double> values, rng& random) noexcept {
-  // One pass, reservoir style: the k-th action tied with the best so far replaces the choice with
-  // probability 1/k, which leaves each of the final ties chosen with equal probability.
-  action_id chosen = 0;
-  double best = values[0];
-  std::uint64_t ties = 1;
-  for (std::size_t a = 1; a < values.size(); ++a) {
-    if (values[a] > best) {
-      best = values[a];
-      chosen = static_cast<action_id>(a);
-      ties = 1;
-    } else if (values[a] == best && random.below(++ties) == 0) {
-      chosen = static_cast<action_id>(a);
-    }
-  }
-  return chosen;
-}
-
 std::size_t trace_capacity(const q_lambda_config& config, std::size_t pairs) noexcept {
   const double decay = config.gamma * config.lambda;
   if (decay <= 0.0) return std::min<std::size_t>(pairs, 2); // every trace is dropped after its step
@@ -162,7 +144,7 @@ action_id q_lambda_learner::act(const observation& obs) {
     if (values[static_cast<std::size_t>(a)] < *std::max_element(values.begin(), values.end())) cut_traces();
     return a;
   }
-  return greedy_action(values, rng_);
+  return static_cast<action_id>(argmax_with_random_ties(values, rng_));
 }
 
 void q_lambda_learner::observe(const transition& t) {
@@ -216,7 +198,7 @@ action_id greedy_policy::act(const observation& obs) {
                                                             static_cast<std::size_t>(action_count_),
                                        static_cast<std::size_t>(action_count_)};
   if (rng_.bernoulli(epsilon_)) return static_cast<action_id>(rng_.below(values.size()));
-  return greedy_action(values, rng_);
+  return static_cast<action_id>(argmax_with_random_ties(values, rng_));
 }
 
 const plugin_descriptor& descriptor() {

@@ -29,10 +29,6 @@ struct q_lambda_config {
 /// Reads a complete, schema-valid params object.
 [[nodiscard]] q_lambda_config config_from_json(const nlohmann::json& params);
 
-/// An action of largest value in `values` (not empty), ties broken uniformly at random by
-/// `random`, which is drawn from once per tie met on the way.
-[[nodiscard]] action_id greedy_action(std::span<const double> values, rng& random) noexcept;
-
 /// The most pairs that can hold a trace above `threshold` at once, at most `pairs`: a trace
 /// starts at 1 (at most 1 / (1 - gamma lambda) when accumulating) and shrinks by gamma lambda per
 /// step, and each step starts at most one trace.

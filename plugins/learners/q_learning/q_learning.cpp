@@ -64,27 +64,9 @@ q_table::q_table(state_id state_count, action_id action_count, double initial_va
     : values_(static_cast<std::size_t>(state_count) * static_cast<std::size_t>(action_count), initial_value),
       action_count_(action_count) {}
 
-action_id greedy_action(std::span<const double> values, rng& random) noexcept {
-  // One pass, reservoir style: the k-th action tied with the best so far replaces the choice with
-  // probability 1/k, which leaves each of the final ties chosen with equal probability.
-  action_id chosen = 0;
-  double best = values[0];
-  std::uint64_t ties = 1;
-  for (std::size_t a = 1; a < values.size(); ++a) {
-    if (values[a] > best) {
-      best = values[a];
-      chosen = static_cast<action_id>(a);
-      ties = 1;
-    } else if (values[a] == best && random.below(++ties) == 0) {
-      chosen = static_cast<action_id>(a);
-    }
-  }
-  return chosen;
-}
-
 action_id epsilon_greedy_action(std::span<const double> values, double epsilon, rng& random) noexcept {
   if (random.bernoulli(epsilon)) return static_cast<action_id>(random.below(values.size()));
-  return greedy_action(values, random);
+  return static_cast<action_id>(argmax_with_random_ties(values, random));
 }
 
 q_learner::q_learner(const q_learning_config& config, const learner_context& ctx)

@@ -41,11 +41,7 @@ private:
   action_id action_count_;
 };
 
-/// An action of largest value in `values` (not empty), ties broken uniformly at random by
-/// `random`, which is drawn from once per tie met on the way.
-[[nodiscard]] action_id greedy_action(std::span<const double> values, rng& random) noexcept;
-
-/// With probability `epsilon` a uniformly random action, else greedy_action(values, random).
+/// With probability `epsilon` a uniformly random action, else argmax_with_random_ties(values, random).
 [[nodiscard]] action_id epsilon_greedy_action(std::span<const double> values, double epsilon,
                                               rng& random) noexcept;
 
