@@ -130,9 +130,10 @@ public:
                          fmt::format("occupancy feature '{}' of {} spans [{}, {}]; a recorded feature takes integer "
                                      "values, at most {} of them",
                                      name, env_id, found->low, found->high, max_occupancy_values));
-      tracked_.push_back({static_cast<std::size_t>(found - spec.features.begin()), static_cast<std::int64_t>(low),
-                          counts_.size()});
-      counts_.resize(counts_.size() + static_cast<std::size_t>(high - low + 1));
+      const auto values = static_cast<std::size_t>(high - low + 1);
+      tracked_.push_back(
+          {static_cast<std::size_t>(found - spec.features.begin()), static_cast<std::int64_t>(low), counts_.size(), values});
+      counts_.resize(counts_.size() + values);
     }
   }
 
@@ -142,8 +143,7 @@ public:
     for (const tracked& f : tracked_) {
       const double x = obs.features[f.index];
       const auto slot = static_cast<std::int64_t>(std::llround(x)) - f.low;
-      const std::size_t end = next_offset(f);
-      if (x != std::nearbyint(x) || slot < 0 || static_cast<std::size_t>(slot) >= end - f.offset)
+      if (x != std::nearbyint(x) || slot < 0 || static_cast<std::size_t>(slot) >= f.values)
         throw plugin_error(std::string(env_id), "step",
                            fmt::format("returned feature {} = {}, which is not an integer inside its declared bounds",
                                        f.index, x),
@@ -156,8 +156,8 @@ public:
     std::vector<occupancy_row> out;
     for (std::size_t i = 0; i < tracked_.size(); ++i) {
       const tracked& f = tracked_[i];
-      for (std::size_t k = f.offset; k < next_offset(f); ++k)
-        out.push_back({static_cast<std::uint32_t>(i), f.low + static_cast<std::int64_t>(k - f.offset), counts_[k]});
+      for (std::size_t k = 0; k < f.values; ++k)
+        out.push_back({static_cast<std::uint32_t>(i), f.low + static_cast<std::int64_t>(k), counts_[f.offset + k]});
     }
     return out;
   }
@@ -167,11 +167,8 @@ private:
     std::size_t index;  // into the observation's features
     std::int64_t low;   // the value counted at offset
     std::size_t offset; // into counts_
+    std::size_t values; // how many counts, from low on
   };
-  [[nodiscard]] std::size_t next_offset(const tracked& f) const {
-    const auto i = static_cast<std::size_t>(&f - tracked_.data());
-    return i + 1 < tracked_.size() ? tracked_[i + 1].offset : counts_.size();
-  }
 
   std::int64_t from_step_;
   std::vector<tracked> tracked_;
