@@ -1,5 +1,8 @@
-# libimrl: loader, manifest, experiment runner, evaluation and recorders, used by the host.
-file(GLOB runtime_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
+# libimrl, used by the host, in rooms that depend downwards only:
+#   src/run/         the runner, evaluation, isolation, result files and the run store
+#   src/experiment/  the manifest, its checks, JSON positions and signal combination
+#   src/plugins/     loading plugin libraries, ELF checks, file hashes
+file(GLOB runtime_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*/*.cpp)
 add_library(imrl_runtime STATIC ${runtime_sources})
 add_library(imrl::runtime ALIAS imrl_runtime)
 set_target_properties(imrl_runtime PROPERTIES EXPORT_NAME runtime)

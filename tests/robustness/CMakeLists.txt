@@ -37,7 +37,7 @@ target_link_libraries(robustness_tests PRIVATE imrl::registry imrl_q_learning_im
                       GTest::gtest GTest::gtest_main imrl_warnings)
 # The record format is private to the runtime; the tests read records back with it.
 target_include_directories(robustness_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/fixtures
-                           ${PROJECT_SOURCE_DIR}/framework/runtime/src)
+                           ${PROJECT_SOURCE_DIR}/framework/runtime/src/run)
 target_compile_definitions(robustness_tests PRIVATE ${robustness_definitions})
 add_dependencies(robustness_tests robustness_faulty_world robustness_needs_dependency)
 gtest_discover_tests(robustness_tests TEST_PREFIX "robustness." DISCOVERY_TIMEOUT 60)
@@ -45,7 +45,7 @@ gtest_discover_tests(robustness_tests TEST_PREFIX "robustness." DISCOVERY_TIMEOU
 # The real host: failing plugins in a sweep, kills and resumes, refusals, `imrl plugins`.
 add_executable(robustness_host_tests host_test.cpp)
 target_link_libraries(robustness_host_tests PRIVATE imrl::runtime GTest::gtest GTest::gtest_main imrl_warnings)
-target_include_directories(robustness_host_tests PRIVATE ${PROJECT_SOURCE_DIR}/framework/runtime/src)
+target_include_directories(robustness_host_tests PRIVATE ${PROJECT_SOURCE_DIR}/framework/runtime/src/run)
 target_compile_definitions(robustness_host_tests PRIVATE ${robustness_definitions} IMRL_HOST="$<TARGET_FILE:imrl>")
 add_dependencies(robustness_host_tests imrl robustness_faulty_world robustness_needs_dependency)
 get_property(in_tree_plugins GLOBAL PROPERTY IMRL_IN_TREE_PLUGINS)
