@@ -18,13 +18,20 @@ struct feature_spec {
 };
 
 /// Everything about an environment that is fixed once it is created. Declared once, read by the
-/// host to size tables, validate actions and name salient events in the results.
+/// host to size tables, validate actions and name salient events in the results. The same struct
+/// tells a learner and the signals what they are given: with a representation, the host fills it
+/// with the layer's output (state_count, features, sparse_features) and the world's actions and
+/// events.
 struct environment_spec {
-  state_id state_count = 0;               ///< observation.state lies in [0, state_count)
+  /// observation.state lies in [0, state_count); 0: no tabular view (the descriptor's `yields`
+  /// then omits state_ids, and observation.state is always 0).
+  state_id state_count = 0;
   action_id action_count = 0;             ///< actions are [0, action_count)
   std::vector<std::string> action_names;  ///< one per action, for reports
   std::vector<feature_spec> features;     ///< observation.features has exactly these entries
   std::vector<std::string> events;        ///< the salient-event catalogue; at most max_events
+  /// ABI 1.1: observation.active holds indices in [0, sparse_features); 0: no sparse features.
+  feature_index sparse_features = 0;
 };
 
 /// The result of one step. `observation.features` stays valid until the next call on the same

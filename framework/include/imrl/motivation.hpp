@@ -16,6 +16,9 @@ struct motivation_context {
   /// predictor_capability is never created with nullptr: the host refuses the manifest first.
   const predictor* learner_predictor = nullptr;
   std::uint64_t seed = 0; ///< the signal's own random stream
+  /// ABI 1.1: the environment's own spec, what transition::world_obs holds. `env` above is what
+  /// transition::obs holds: the representation's output when the experiment has one, else this.
+  const environment_spec* world = nullptr;
 };
 
 class motivation {

@@ -6,6 +6,7 @@
 #include <imrl/environment.hpp>
 #include <imrl/learner.hpp>
 #include <imrl/motivation.hpp>
+#include <imrl/representation.hpp>
 #include <imrl/version.hpp>
 
 #include <boost/dll/alias.hpp>
@@ -53,7 +54,7 @@ inline constexpr build_fingerprint this_build_fingerprint{
     IMRL_STRINGIFY(NLOHMANN_JSON_VERSION_MAJOR) "." IMRL_STRINGIFY(
         NLOHMANN_JSON_VERSION_MINOR) "." IMRL_STRINGIFY(NLOHMANN_JSON_VERSION_PATCH)};
 
-enum class plugin_kind : std::uint32_t { environment = 1, learner = 2, motivation = 3 };
+enum class plugin_kind : std::uint32_t { environment = 1, learner = 2, motivation = 3, representation = 4 };
 
 enum class param_type : std::uint32_t {
   real,    ///< JSON number; checked against [min, max]
@@ -84,6 +85,8 @@ using environment_factory = std::unique_ptr<environment> (*)(const nlohmann::jso
 using learner_factory = std::unique_ptr<learner> (*)(const nlohmann::json& params, const learner_context& ctx);
 using motivation_factory = std::unique_ptr<motivation> (*)(const nlohmann::json& params,
                                                            const motivation_context& ctx);
+using representation_factory = std::unique_ptr<representation> (*)(const nlohmann::json& params,
+                                                                   const representation_context& ctx);
 
 /// What a plugin library says about itself. The first three fields keep their place in every ABI
 /// version; the host reads them before any other.
@@ -106,6 +109,18 @@ struct plugin_descriptor {
   environment_factory make_environment = nullptr;
   learner_factory make_learner = nullptr;
   motivation_factory make_motivation = nullptr;
+
+  // ABI 1.1. The host reads these only from a plugin of minor >= 1; for a 1.0 plugin it takes the
+  // defaults, which describe every 1.0 plugin: it reads state ids, and a world yields state ids and
+  // dense features.
+  /// Learners, signals and representations: the observation_parts it can work with; the
+  /// experiment is refused unless what it is given holds at least one of them (none: it reads no
+  /// observation, e.g. extrinsic reward only). A signal is given both the world's observation and
+  /// the layer's output (transition::world_obs and obs) and may read either.
+  std::uint32_t reads = observation_parts::state_ids;
+  /// Environments and representations: the observation_parts every observation it gives holds.
+  std::uint32_t yields = observation_parts::state_ids | observation_parts::dense_features;
+  representation_factory make_representation = nullptr;
 };
 
 } // namespace imrl

@@ -42,11 +42,27 @@ private:
   std::uint64_t bits_ = 0;
 };
 
-/// What an environment shows the agent. `state` is the tabular view; `features` the same state as
-/// numbers (see environment_spec::features), a view into storage owned by whoever produced it.
+/// Index of a sparse binary feature (a tile of a tile coder), in [0, environment_spec::sparse_features).
+using feature_index = std::uint32_t;
+
+/// The parts an observation can carry (ABI 1.1). A descriptor says which of them an environment or
+/// a representation yields, and which of them a learner, a signal or a representation can read.
+namespace observation_parts {
+inline constexpr std::uint32_t none = 0;
+inline constexpr std::uint32_t state_ids = 1U << 0;       ///< observation::state (tabular)
+inline constexpr std::uint32_t dense_features = 1U << 1;  ///< observation::features
+inline constexpr std::uint32_t sparse_features = 1U << 2; ///< observation::active
+} // namespace observation_parts
+
+/// What an environment (or a representation, for the learner) shows the agent: `state` is the
+/// tabular view (0 when the spec declares no states), `features` the state as numbers (see
+/// environment_spec::features), `active` the indices of the active sparse binary features, in
+/// increasing order without repeats, never densified (ABI 1.1). Each span views storage owned by
+/// whoever produced the observation.
 struct observation {
   state_id state = 0;
   std::span<const double> features;
+  std::span<const feature_index> active;
 };
 
 /// One step as the learner and the motivation signals see it. Extrinsic and intrinsic reward are
@@ -61,6 +77,10 @@ struct transition {
   bool terminated = false;   ///< s_t+1 is terminal: no value beyond it
   bool truncated = false;    ///< the episode was cut (time limit, kidnap): s_t+1 still has value
   std::int64_t step = 0;     ///< index of this step in the run, from 0, in environment steps
+  /// ABI 1.1: the environment's own observations. With a representation, obs and next_obs are the
+  /// layer's output and these the world's raw observations; without one, the same as obs/next_obs.
+  observation world_obs;
+  observation world_next_obs;
 };
 
 } // namespace imrl
