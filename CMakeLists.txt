@@ -32,8 +32,12 @@ set(CMAKE_ARCHIVE_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/lib)
 set(IMRL_PLUGIN_OUTPUT_DIR ${PROJECT_BINARY_DIR}/${IMRL_PLUGIN_RELDIR})
 
 add_library(imrl_warnings INTERFACE)
+# The SDK's structs grow trailing fields with defaults in minor ABI versions (observation::active in
+# 1.1), so that `observation{state, features}` keeps compiling; -Wextra's missing-field-initializers
+# would turn every such addition into a break of the plugins that build with warnings as errors.
 target_compile_options(imrl_warnings INTERFACE -Wall -Wextra -Wshadow -Wnon-virtual-dtor
                        -Wold-style-cast -Wcast-align -Wunused -Woverloaded-virtual
+                       -Wno-missing-field-initializers
                        $<$<BOOL:${IMRL_WARNINGS_AS_ERRORS}>:-Werror>)
 
 find_package(nlohmann_json 3.10 REQUIRED)

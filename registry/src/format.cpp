@@ -15,6 +15,7 @@ std::string_view kind_name(plugin_kind kind) {
   case plugin_kind::environment: return "environment";
   case plugin_kind::learner: return "learner";
   case plugin_kind::motivation: return "motivation";
+  case plugin_kind::representation: return "representation";
   }
   return "unknown";
 }

@@ -122,6 +122,9 @@ runtime::manifest check_context::resolve(const json& given) {
   case plugin_kind::motivation:
     doc["motivation"].push_back(component(tested.id(), given));
     break;
+  case plugin_kind::representation:
+    doc["representation"] = component(tested.id(), given);
+    break;
   }
   check_resolver resolver({plugin_, world, learner});
   runtime::manifest m = runtime::resolve_manifest(doc, runtime::manifest_source{"<conformance>", "", {}}, resolver);

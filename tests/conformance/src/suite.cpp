@@ -140,6 +140,8 @@ std::string_view kind_name(plugin_kind kind) noexcept {
     return "learner";
   case plugin_kind::motivation:
     return "motivation";
+  case plugin_kind::representation:
+    return "representation";
   }
   return "unknown";
 }

@@ -164,8 +164,10 @@ std::unique_ptr<workload> make_workload(check_context& ctx, const nlohmann::json
     return std::make_unique<motivation_workload>(ctx, params, seed);
   case plugin_kind::learner:
     return std::make_unique<learner_workload>(ctx, params, seed);
+  case plugin_kind::representation:
+    break;
   }
-  throw std::logic_error("unknown plugin kind");
+  throw std::logic_error("the conformance suite has no workload for this kind of plugin");
 }
 
 bool create_with_factory(check_context& ctx, const nlohmann::json& params) {
@@ -183,8 +185,10 @@ bool create_with_factory(check_context& ctx, const nlohmann::json& params) {
     const std::shared_ptr<environment> world = ctx.make_learner_world();
     return d.make_learner(params, learner_context{world->spec(), 1}) != nullptr;
   }
+  case plugin_kind::representation:
+    break;
   }
-  throw std::logic_error("unknown plugin kind");
+  throw std::logic_error("the conformance suite cannot create this kind of plugin");
 }
 
 std::int64_t typical_steps(plugin_kind kind) noexcept {

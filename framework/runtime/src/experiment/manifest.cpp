@@ -70,6 +70,8 @@ const char* kind_name(plugin_kind kind) {
     return "a learner";
   case plugin_kind::motivation:
     return "a motivation";
+  case plugin_kind::representation:
+    return "a representation";
   }
   return "an unknown kind of";
 }

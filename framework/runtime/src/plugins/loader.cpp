@@ -25,12 +25,19 @@ std::string_view kind_name(plugin_kind kind) {
   case plugin_kind::environment: return "environment";
   case plugin_kind::learner: return "learner";
   case plugin_kind::motivation: return "motivation";
+  case plugin_kind::representation: return "representation";
   }
   return "unknown";
 }
 
 std::string_view kind_with_article(plugin_kind kind) {
-  return kind == plugin_kind::environment ? "an environment" : kind == plugin_kind::learner ? "a learner" : "a motivation";
+  switch (kind) {
+  case plugin_kind::environment: return "an environment";
+  case plugin_kind::learner: return "a learner";
+  case plugin_kind::motivation: return "a motivation";
+  case plugin_kind::representation: return "a representation";
+  }
+  return "an unknown kind of";
 }
 
 std::string range_text(double min, double max) {
