@@ -16,7 +16,9 @@ command_action add_validate_command(CLI::App& app) {
     fmt::print("{}: valid: {} variant(s) x {} seed(s), output {}\n", o->file, m.variants.size(), m.seeds.size(),
                m.output.string());
     for (const auto& v : m.variants) {
-      fmt::print("  {}: {} + {}", v.variant, v.environment.plugin, v.learner.plugin);
+      fmt::print("  {}: {}", v.variant, v.environment.plugin);
+      if (v.representation) fmt::print(" + {}", v.representation->plugin);
+      fmt::print(" + {}", v.learner.plugin);
       for (const auto& s : v.motivation) fmt::print(" + {} x {}", s.plugin, s.weight);
       fmt::print(", {} steps\n", v.steps);
     }

@@ -89,10 +89,12 @@ TEST(FuzzRegressions, AHugeSeedCountIsARangeError) {
 // it was read as a C string, so it named neither the whole key nor what was wrong. Control
 // characters in messages are written as JSON escapes.
 TEST(FuzzRegressions, AControlCharacterInAKeyIsWrittenOutInTheMessage) {
-  EXPECT_EQ(refusal(read(IMRL_FUZZ_REGRESSIONS "/nul-in-a-key.json")),
-            "[imrl.manifest.unknown_key] fuzz.json:3: /ev\\u0000on: unknown top-level key; expected one of name, "
-            "description, environment, learner, motivation, steps, seeds, evaluation, output, plugin_path, run_base, "
-            "variants, baseline, occupancy");
+  EXPECT_EQ(
+      refusal(read(IMRL_FUZZ_REGRESSIONS "/nul-in-a-key.json")),
+      "[imrl.manifest.unknown_key] fuzz.json:3: /ev\\u0000on: unknown top-level key; expected one of name, "
+      "description, environment, representation, learner, motivation, steps, seeds, evaluation, output, plugin_path, "
+      "run_base, "
+      "variants, baseline, occupancy");
 }
 
 TEST(FuzzRegressions, AMessageMustNameThePointerOfItsValueAndWhatIsWrong) {

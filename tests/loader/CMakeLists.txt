@@ -53,3 +53,34 @@ foreach(name IN LISTS loader_fixtures)
   target_compile_definitions(loader_tests PRIVATE FIXTURE_${upper}="$<TARGET_FILE:loader_fixture_${name}>")
 endforeach()
 gtest_discover_tests(loader_tests TEST_PREFIX "loader." DISCOVERY_TIMEOUT 60)
+
+# Plugins built against the SDK as released at ABI 1.0 (sdk-1.0/, a frozen copy), which this host
+# must load and run unchanged, through adapters.
+set(legacy_fixture_dir ${CMAKE_CURRENT_BINARY_DIR}/fixtures-1.0)
+set(legacy_fixture_targets)
+foreach(name legacy_world legacy_learner legacy_signal)
+  set(target loader_fixture_${name})
+  add_library(${target} MODULE fixtures_1_0/${name}.cpp)
+  target_include_directories(${target} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/sdk-1.0 ${CMAKE_CURRENT_SOURCE_DIR}/fixtures_1_0)
+  target_compile_features(${target} PRIVATE cxx_std_20)
+  target_compile_definitions(${target} PRIVATE BOOST_DLL_USE_STD_FS)
+  target_link_libraries(${target} PRIVATE nlohmann_json::nlohmann_json Boost::headers imrl_warnings)
+  set_target_properties(${target} PROPERTIES PREFIX "" OUTPUT_NAME ${name} LIBRARY_OUTPUT_DIRECTORY ${legacy_fixture_dir}
+                        CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON)
+  target_compile_options(${target} PRIVATE $<$<CXX_COMPILER_ID:GNU>:-fno-gnu-unique>)
+  target_link_options(${target} PRIVATE -Wl,--no-undefined)
+  list(APPEND legacy_fixture_targets ${target})
+  string(TOUPPER ${name} upper)
+  add_dependencies(loader_tests ${target})
+  target_compile_definitions(loader_tests PRIVATE FIXTURE_${upper}="$<TARGET_FILE:${target}>")
+endforeach()
+target_sources(loader_tests PRIVATE legacy_test.cpp)
+target_link_libraries(loader_tests PRIVATE imrl::runtime)
+
+# The same plugins run by the host through a manifest, and through the conformance suite.
+add_test(NAME loader.legacy_manifest
+         COMMAND imrl run ${CMAKE_CURRENT_SOURCE_DIR}/data/legacy.json --out ${CMAKE_CURRENT_BINARY_DIR}/legacy-run --force)
+foreach(name legacy_world legacy_learner legacy_signal)
+  add_test(NAME loader.legacy_check_${name} COMMAND imrl check ${legacy_fixture_dir}/${name}.so)
+endforeach()
+set_tests_properties(loader.legacy_manifest PROPERTIES ENVIRONMENT "IMRL_PLUGIN_PATH=${legacy_fixture_dir}")

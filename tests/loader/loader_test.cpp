@@ -353,7 +353,8 @@ TEST(Descriptor, FromDescriptorChecksTheAbiToo) {
 TEST(Descriptor, NamesTheFirstBadTopLevelField) {
   imrl::plugin_descriptor d = valid_descriptor();
   d.kind = static_cast<imrl::plugin_kind>(0);
-  EXPECT_EQ(imrl::runtime::descriptor_problem(d), "kind 0 is not environment (1), learner (2) or motivation (3)");
+  EXPECT_EQ(imrl::runtime::descriptor_problem(d),
+            "kind 0 is not environment (1), learner (2), motivation (3) or representation (4)");
   d = valid_descriptor();
   d.id = "test/linked";
   EXPECT_EQ(imrl::runtime::descriptor_problem(d),
@@ -381,6 +382,35 @@ TEST(Descriptor, RequiresExactlyTheFactoryOfItsKind) {
     return nullptr;
   };
   EXPECT_EQ(imrl::runtime::descriptor_problem(d), "kind is environment but make_motivation is also set");
+}
+
+TEST(Descriptor, ChecksWhatItReadsAndYieldsAndTheRepresentationKind) {
+  imrl::plugin_descriptor d = valid_descriptor();
+  d.reads = 8;
+  EXPECT_EQ(imrl::runtime::descriptor_problem(d), "reads has bits 0x8, which name no observation part (state_ids 1, "
+                                                  "dense_features 2, sparse_features 4)");
+  d = valid_descriptor();
+  d.yields = imrl::observation_parts::state_ids | 16U;
+  EXPECT_EQ(imrl::runtime::descriptor_problem(d), "yields has bits 0x10, which name no observation part (state_ids "
+                                                  "1, dense_features 2, sparse_features 4)");
+  d = valid_descriptor();
+  d.yields = imrl::observation_parts::none;
+  EXPECT_EQ(imrl::runtime::descriptor_problem(d), "kind is environment but yields is empty: it must yield state ids, "
+                                                  "dense features or sparse features");
+
+  d = valid_descriptor();
+  d.kind = imrl::plugin_kind::representation;
+  EXPECT_EQ(imrl::runtime::descriptor_problem(d), "kind is representation but make_environment is also set");
+  d.make_environment = nullptr;
+  EXPECT_EQ(imrl::runtime::descriptor_problem(d), "kind is representation but make_representation is not set");
+  d.make_representation = [](const nlohmann::json&,
+                             const imrl::representation_context&) -> std::unique_ptr<imrl::representation> {
+    return nullptr;
+  };
+  EXPECT_EQ(imrl::runtime::descriptor_problem(d), std::nullopt);
+  d.abi_minor = 0;
+  EXPECT_EQ(imrl::runtime::descriptor_problem(d),
+            "kind is representation, which ABI 1.0 does not have (representations came with ABI 1.1)");
 }
 
 TEST(Descriptor, RefusesEmptyCapabilities) {

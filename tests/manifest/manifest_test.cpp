@@ -28,6 +28,9 @@ using nlohmann::json;
 std::unique_ptr<imrl::environment> no_environment(const json&) { return nullptr; }
 std::unique_ptr<imrl::learner> no_learner(const json&, const imrl::learner_context&) { return nullptr; }
 std::unique_ptr<imrl::motivation> no_motivation(const json&, const imrl::motivation_context&) { return nullptr; }
+std::unique_ptr<imrl::representation> no_representation(const json&, const imrl::representation_context&) {
+  return nullptr;
+}
 
 const std::array<param_spec, 5> grid_params{{
     {.name = "size", .type = param_type::integer, .default_json = "5", .min = 2, .max = 50, .unit = "cells"},
@@ -51,6 +54,9 @@ const std::array<param_spec, 1> count_params{{
 const std::array<param_spec, 1> novelty_params{{
     {.name = "tau", .type = param_type::real, .default_json = "1", .min = 0},
 }};
+const std::array<param_spec, 1> cells_params{{
+    {.name = "cells", .type = param_type::integer, .default_json = "10", .min = 1},
+}};
 const std::array<const char*, 2> options_provides{imrl::predictor_capability, imrl::skill_policy_capability};
 const std::array<const char*, 1> novelty_needs{imrl::predictor_capability};
 const std::array<const char*, 1> map_capability{"test.map"};
@@ -65,6 +71,7 @@ plugin_descriptor make_descriptor(plugin_kind kind, const char* id, std::span<co
   if (kind == plugin_kind::environment) d.make_environment = no_environment;
   if (kind == plugin_kind::learner) d.make_learner = no_learner;
   if (kind == plugin_kind::motivation) d.make_motivation = no_motivation;
+  if (kind == plugin_kind::representation) d.make_representation = no_representation;
   return d;
 }
 
@@ -87,6 +94,27 @@ const std::vector<plugin_descriptor>& fake_plugins() {
     auto needy = make_descriptor(plugin_kind::learner, "test/needy-v1", {});
     needy.needs = map_capability;
     all.push_back(needy);
+    // A world without state ids, layers that make them or sparse features, and readers of each.
+    auto continuous = make_descriptor(plugin_kind::environment, "test/continuous-v1", {});
+    continuous.yields = imrl::observation_parts::dense_features;
+    all.push_back(continuous);
+    auto table = make_descriptor(plugin_kind::environment, "test/table-v1", {});
+    table.yields = imrl::observation_parts::state_ids;
+    all.push_back(table);
+    auto cells = make_descriptor(plugin_kind::representation, "test/cells-v1", cells_params);
+    cells.reads = imrl::observation_parts::dense_features;
+    cells.yields = imrl::observation_parts::state_ids;
+    all.push_back(cells);
+    auto tiles = make_descriptor(plugin_kind::representation, "test/tiles-v1", {});
+    tiles.reads = imrl::observation_parts::dense_features;
+    tiles.yields = imrl::observation_parts::sparse_features;
+    all.push_back(tiles);
+    auto linear = make_descriptor(plugin_kind::learner, "test/linear-v1", {});
+    linear.reads = imrl::observation_parts::dense_features | imrl::observation_parts::sparse_features;
+    all.push_back(linear);
+    auto blind = make_descriptor(plugin_kind::motivation, "test/blind-v1", {});
+    blind.reads = imrl::observation_parts::none;
+    all.push_back(blind);
     return all;
   }();
   return plugins;
@@ -450,7 +478,8 @@ TEST(ManifestVariants, NamesAndPatchesAreChecked) {
             "(an object), found an array");
   EXPECT_EQ(error_of(edit(valid_manifest, R"({"motivation": []})", R"({"seeds": 5})")),
             "[imrl.manifest.variant] manifest.json:11: /variants/extrinsic-only/seeds: a variant cannot change "
-            "seeds, which applies to the whole manifest; a variant may change environment, learner, motivation, "
+            "seeds, which applies to the whole manifest; a variant may change environment, representation, learner, "
+            "motivation, "
             "steps, evaluation");
   EXPECT_EQ(error_of(edit(valid_manifest, R"({"motivation": []})", R"({"motivaton": []})")),
             "[imrl.manifest.unknown_key] manifest.json:11: /variants/extrinsic-only/motivaton: unknown key of a "
@@ -470,10 +499,11 @@ TEST(ManifestVariants, NothingToRunIsAnError) {
 TEST(ManifestErrors, UnknownTopLevelKey) {
   EXPECT_EQ(error_of(edit(valid_manifest, R"("steps":)", R"("stpes":)")),
             "[imrl.manifest.unknown_key] manifest.json:6: /stpes: unknown top-level key; did you mean 'steps'?");
-  EXPECT_EQ(error_of(edit(valid_manifest, R"("steps": 25000,)", R"("steps": 25000, "colour": 1,)")),
-            "[imrl.manifest.unknown_key] manifest.json:6: /colour: unknown top-level key; expected one of name, "
-            "description, environment, learner, motivation, steps, seeds, evaluation, output, plugin_path, "
-            "run_base, variants, baseline, occupancy");
+  EXPECT_EQ(
+      error_of(edit(valid_manifest, R"("steps": 25000,)", R"("steps": 25000, "colour": 1,)")),
+      "[imrl.manifest.unknown_key] manifest.json:6: /colour: unknown top-level key; expected one of name, "
+      "description, environment, representation, learner, motivation, steps, seeds, evaluation, output, plugin_path, "
+      "run_base, variants, baseline, occupancy");
 }
 
 TEST(ManifestErrors, UnknownParameter) {
@@ -604,6 +634,74 @@ TEST(ManifestErrors, ACapabilityMayComeFromAnyOtherComponent) {
             "which no other component of the experiment provides");
   const auto m = resolve_text(needy("test/mapped-grid-v1"));
   EXPECT_EQ(m.variants[0].learner.plugin, "test/needy-v1");
+}
+
+const std::string layered_manifest = R"({
+  "name": "layered",
+  "environment": {"plugin": "test/continuous-v1"},
+  "representation": {"plugin": "test/cells-v1", "params": {"cells": 4}},
+  "learner": {"plugin": "test/q-learning-v1"},
+  "motivation": [{"plugin": "test/count-v1"}, {"plugin": "test/blind-v1"}],
+  "steps": 100,
+  "seeds": 1,
+  "variants": {
+    "tiles": {"representation": {"plugin": "test/tiles-v1", "params": null}, "learner": {"plugin": "test/linear-v1"},
+              "motivation": [{"plugin": "test/blind-v1"}]},
+    "raw": {"representation": null, "learner": {"plugin": "test/linear-v1"}, "motivation": []}
+  }
+})";
+
+TEST(ManifestResolve, ReadsTheRepresentationWhichAVariantMayChangeOrRemove) {
+  const auto m = resolve_text(layered_manifest);
+  ASSERT_EQ(m.variants.size(), 3U);
+  ASSERT_TRUE(m.variants[0].representation.has_value());
+  EXPECT_EQ(m.variants[0].representation->plugin, "test/cells-v1");
+  EXPECT_EQ(m.variants[0].representation->library->id(), "test/cells-v1");
+  EXPECT_EQ(m.variants[0].representation->params.dump(), R"({"cells":4})");
+  EXPECT_EQ(m.resolved["representation"].dump(), R"({"params":{"cells":4},"plugin":"test/cells-v1"})");
+  ASSERT_TRUE(m.variants[2].representation.has_value());
+  EXPECT_EQ(m.variants[2].variant, "tiles");
+  EXPECT_EQ(m.variants[2].representation->plugin, "test/tiles-v1");
+  EXPECT_EQ(m.variants[1].variant, "raw");
+  EXPECT_FALSE(m.variants[1].representation.has_value());
+  // Without a layer the resolved manifest has no representation key, as before layers existed.
+  EXPECT_FALSE(resolve_text(valid_manifest).resolved.contains("representation"));
+}
+
+TEST(ManifestErrors, ARepresentationIsCheckedLikeTheOtherComponents) {
+  EXPECT_EQ(error_of(edit(layered_manifest, R"("plugin": "test/cells-v1")", R"("plugin": "test/count-v1")")),
+            "[imrl.manifest.kind] manifest.json:4: /representation/plugin: test/count-v1 is a motivation plugin, "
+            "not a representation plugin");
+  EXPECT_EQ(error_of(edit(layered_manifest, R"("cells": 4)", R"("cels": 4)")),
+            "[imrl.manifest.unknown_key] manifest.json:4: /representation/params/cels: unknown parameter of "
+            "test/cells-v1; did you mean 'cells'?");
+}
+
+TEST(ManifestErrors, AReaderGivenNoneOfWhatItReadsIsRefusedNamingBothPlugins) {
+  const std::string no_layer =
+      edit(layered_manifest, R"(  "representation": {"plugin": "test/cells-v1", "params": {"cells": 4}},
+)",
+           "");
+  EXPECT_EQ(error_of(no_layer),
+            "[imrl.manifest.reads] manifest.json:4: /learner/plugin: learner test/q-learning-v1 reads state ids, "
+            "which environment test/continuous-v1 does not yield: add a representation that yields them (for example "
+            "imrl/grid-v1)");
+  const std::string tiles = edit(layered_manifest, R"({"plugin": "test/cells-v1", "params": {"cells": 4}})",
+                                 R"({"plugin": "test/tiles-v1"})");
+  EXPECT_EQ(error_of(tiles),
+            "[imrl.manifest.reads] manifest.json:5: /learner/plugin: learner test/q-learning-v1 reads state ids, "
+            "which representation test/tiles-v1 does not yield: choose a representation that yields them (for example "
+            "imrl/grid-v1), or a learner that reads sparse features");
+  EXPECT_EQ(error_of(edit(tiles, R"("learner": {"plugin": "test/q-learning-v1"})",
+                          R"("learner": {"plugin": "test/linear-v1"})")),
+            "[imrl.manifest.reads] manifest.json:6: /motivation/0/plugin: motivation signal test/count-v1 reads state "
+            "ids, which neither environment test/continuous-v1 nor representation test/tiles-v1 yields: choose a "
+            "representation that yields them (for example imrl/grid-v1), or a signal that reads dense features or "
+            "sparse features");
+  EXPECT_EQ(error_of(edit(layered_manifest, R"("plugin": "test/continuous-v1")", R"("plugin": "test/table-v1")")),
+            "[imrl.manifest.reads] manifest.json:4: /representation/plugin: representation test/cells-v1 reads dense "
+            "features, which environment test/table-v1 does not yield: choose an environment that yields them, or a "
+            "representation that reads state ids");
 }
 
 TEST(ManifestErrors, BadSeeds) {

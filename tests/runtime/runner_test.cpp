@@ -6,7 +6,9 @@
 
 #include <gtest/gtest.h>
 
+#include <array>
 #include <cmath>
+#include <map>
 #include <stdexcept>
 
 namespace {
@@ -233,6 +235,193 @@ TEST(Runner, AnOccupancyFeatureTheWorldLacksOrCannotCountFailsTheRunSayingWhy) {
   EXPECT_FALSE(real.ok);
   EXPECT_EQ(real.error, "[imrl.plugin.exception] plugin test/clock-v1 threw from step() at step 5: returned "
                         "feature 0 = 0.5, which is not an integer inside its declared bounds");
+}
+
+// A layer that learns: it numbers the world's states in the order it first encodes them, yields
+// that number as the state id and as the one active sparse feature, and the count of states known
+// so far as a dense feature. Frozen, an unknown state gets the number encode() would give it,
+// without keeping it. `mode` breaks its output on purpose.
+class first_visit_layer final : public representation {
+public:
+  first_visit_layer(const environment_spec& world, std::string mode)
+      : mode_(std::move(mode)), ids_(static_cast<std::size_t>(world.state_count), -1) {
+    spec_.state_count = world.state_count;
+    spec_.features = {{"known", 0.0, static_cast<double>(world.state_count)}};
+    spec_.sparse_features = static_cast<feature_index>(world.state_count);
+  }
+  const encoding_spec& spec() const noexcept override { return spec_; }
+  observation encode(const observation& world_obs) override {
+    state_id& id = ids_[static_cast<std::size_t>(world_obs.state)];
+    if (id < 0) id = known_++;
+    return view(id);
+  }
+  observation encode_frozen(const observation& world_obs) const override {
+    const state_id id = ids_[static_cast<std::size_t>(world_obs.state)];
+    return view(id < 0 ? known_ : id);
+  }
+  void reset() override {
+    std::fill(ids_.begin(), ids_.end(), -1);
+    known_ = 0;
+  }
+
+private:
+  observation view(state_id id) const {
+    known_feature_[0] = static_cast<double>(known_);
+    active_[0] = static_cast<feature_index>(id);
+    active_[1] = static_cast<feature_index>(id) + 1;
+    if (mode_ == "outside" && known_ == 5) return {spec_.state_count, known_feature_, {active_.data(), 1}};
+    if (mode_ == "unordered" && known_ == 5) {
+      active_[1] = active_[0];
+      return {id, known_feature_, active_};
+    }
+    return {id, known_feature_, {active_.data(), 1}};
+  }
+
+  std::string mode_;
+  encoding_spec spec_;
+  std::vector<state_id> ids_;
+  state_id known_ = 0;
+  mutable std::array<double, 1> known_feature_{};
+  mutable std::array<feature_index, 2> active_{};
+};
+
+const plugin_descriptor& first_visit_descriptor() {
+  static const param_spec params[] = {{"mode", param_type::string, "\"ok\"", -unbounded, unbounded,
+                                       "ok|outside|unordered", "", "how to break the output"}};
+  static const plugin_descriptor d = [] {
+    plugin_descriptor p;
+    p.kind = plugin_kind::representation;
+    p.id = "test/first-visit-v1";
+    p.version = "1.0.0";
+    p.summary = "numbers states in the order first seen";
+    p.params = params;
+    p.reads = observation_parts::state_ids;
+    p.yields = observation_parts::state_ids | observation_parts::dense_features | observation_parts::sparse_features;
+    p.make_representation = [](const nlohmann::json& j,
+                               const representation_context& ctx) -> std::unique_ptr<representation> {
+      return std::make_unique<first_visit_layer>(ctx.env, j.at("mode").get<std::string>());
+    };
+    return p;
+  }();
+  return d;
+}
+
+// A signal that keeps what it is given, to compare the layer's view with the world's.
+struct seen_by_signal {
+  environment_spec env, world; // copies: the run's own end with it
+  std::vector<state_id> states, world_states;
+  std::vector<std::vector<feature_index>> active;
+  std::vector<std::vector<double>> features, world_features;
+};
+seen_by_signal& recorded() {
+  static seen_by_signal r;
+  return r;
+}
+
+class recording_signal final : public motivation {
+public:
+  double reward(const transition& t) override {
+    seen_by_signal& r = recorded();
+    r.states.push_back(t.next_obs.state);
+    r.world_states.push_back(t.world_next_obs.state);
+    r.active.emplace_back(t.next_obs.active.begin(), t.next_obs.active.end());
+    r.features.emplace_back(t.next_obs.features.begin(), t.next_obs.features.end());
+    r.world_features.emplace_back(t.world_next_obs.features.begin(), t.world_next_obs.features.end());
+    return 0.0;
+  }
+  void reset() override {}
+};
+
+const plugin_descriptor& recording_descriptor() {
+  static const plugin_descriptor d = [] {
+    plugin_descriptor p;
+    p.kind = plugin_kind::motivation;
+    p.id = "test/recording-v1";
+    p.version = "1.0.0";
+    p.summary = "records what it is given";
+    p.reads = observation_parts::state_ids | observation_parts::dense_features;
+    p.make_motivation = [](const nlohmann::json&, const motivation_context& ctx) -> std::unique_ptr<motivation> {
+      recorded() = seen_by_signal{};
+      recorded().env = ctx.env;
+      if (ctx.world != nullptr) recorded().world = *ctx.world;
+      return std::make_unique<recording_signal>();
+    };
+    return p;
+  }();
+  return d;
+}
+
+experiment layered_experiment(bool evaluate, const char* mode = "ok") {
+  experiment e = gridworld_experiment(true, evaluate);
+  e.representation = component_of(first_visit_descriptor());
+  e.representation->params["mode"] = mode;
+  return e;
+}
+
+TEST(Runner, EvaluationOnOrOffLeavesTrainingBitIdenticalWithALayerThatLearns) {
+  const run_result with = run_one(layered_experiment(true), 3, 1);
+  const run_result without = run_one(layered_experiment(false), 3, 1);
+  ASSERT_TRUE(with.ok) << with.error;
+  ASSERT_TRUE(without.ok) << without.error;
+  EXPECT_EQ(with.evaluation.size(), 40U * 2U);
+  ASSERT_GT(with.episodes.size(), 10U);
+  EXPECT_TRUE(same_training(with, without));
+}
+
+TEST(Runner, TheLearnerAndTheSignalsReadTheLayerAndTheSignalsAlsoTheWorld) {
+  experiment e = layered_experiment(false);
+  e.steps = 50;
+  e.motivation = {component_of(recording_descriptor())};
+  const run_result r = run_one(e, 0, 0);
+  ASSERT_TRUE(r.ok) << r.error;
+  const seen_by_signal& seen = recorded();
+  // The signal's spec is the layer's encoding with the world's actions and events.
+  EXPECT_EQ(seen.env.state_count, seen.world.state_count);
+  EXPECT_EQ(seen.env.sparse_features, static_cast<feature_index>(seen.world.state_count));
+  ASSERT_EQ(seen.env.features.size(), 1U);
+  EXPECT_EQ(seen.env.features[0].name, "known");
+  EXPECT_EQ(seen.env.action_names, seen.world.action_names);
+  EXPECT_EQ(seen.env.events, seen.world.events);
+  ASSERT_EQ(seen.world.features.size(), 2U);
+  EXPECT_EQ(seen.world.sparse_features, 0U);
+
+  ASSERT_EQ(seen.states.size(), 50U);
+  std::map<state_id, state_id> numbering{{0, 0}}; // the first reset is the grid's state 0
+  for (std::size_t t = 0; t < seen.states.size(); ++t) {
+    const state_id world = seen.world_states[t];
+    ASSERT_EQ(seen.world_features[t].size(), 2U);
+    EXPECT_EQ(world, static_cast<state_id>(seen.world_features[t][1] * 5 + seen.world_features[t][0]))
+        << "the world's own observation, y * size + x";
+    const auto known = numbering.emplace(world, static_cast<state_id>(numbering.size())).first->second;
+    EXPECT_EQ(seen.states[t], known) << "at step " << t;
+    EXPECT_EQ(seen.active[t], std::vector<feature_index>{static_cast<feature_index>(known)});
+    EXPECT_EQ(seen.features[t], std::vector<double>{static_cast<double>(numbering.size())});
+  }
+}
+
+TEST(Runner, ALayerOutputOutsideItsSpecFailsTheRunSayingWhat) {
+  const run_result outside = run_one(layered_experiment(false, "outside"), 0, 0);
+  EXPECT_FALSE(outside.ok);
+  EXPECT_NE(outside.error.find("plugin test/first-visit-v1 threw from encode()"), std::string::npos) << outside.error;
+  EXPECT_NE(outside.error.find("returned state 25, outside [0, 25)"), std::string::npos) << outside.error;
+  const run_result unordered = run_one(layered_experiment(false, "unordered"), 0, 0);
+  EXPECT_FALSE(unordered.ok);
+  EXPECT_NE(unordered.error.find("returned active indices out of order"), std::string::npos) << unordered.error;
+}
+
+TEST(Runner, AWorldWhoseSpecContradictsItsYieldsFailsTheRun) {
+  static const plugin_descriptor contradicting = [] {
+    plugin_descriptor p = clock_descriptor();
+    p.id = "test/clock-sparse-v1";
+    p.yields = observation_parts::dense_features | observation_parts::sparse_features;
+    return p;
+  }();
+  experiment e = clock_experiment({});
+  e.environment = component_of(contradicting);
+  const run_result r = run_one(e, 0, 0);
+  EXPECT_FALSE(r.ok);
+  EXPECT_EQ(r.error, "[imrl.plugin.exception] plugin test/clock-sparse-v1 threw from spec(): declares 3 states, but "
+                     "its descriptor says it yields no state ids (state_count must be 0)");
 }
 
 TEST(Runner, SweepOrdersResultsByVariantThenSeedWhateverTheJobs) {

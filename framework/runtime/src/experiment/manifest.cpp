@@ -7,6 +7,7 @@
 
 #include <algorithm>
 #include <array>
+#include <bit>
 #include <cerrno>
 #include <fstream>
 #include <map>
@@ -21,12 +22,12 @@ namespace fs = std::filesystem;
 using json = nlohmann::json;
 using json_pointer = json::json_pointer;
 
-const std::array<std::string, 14> top_level_keys{"name",       "description", "environment", "learner",
-                                                 "motivation", "steps",       "seeds",       "evaluation",
-                                                 "output",     "plugin_path", "run_base",    "variants",
-                                                 "baseline",   "occupancy"};
+const std::array<std::string, 15> top_level_keys{
+    "name",       "description", "environment", "representation", "learner",  "motivation", "steps",    "seeds",
+    "evaluation", "output",      "plugin_path", "run_base",       "variants", "baseline",   "occupancy"};
 /// What a variant may change; the other top-level keys describe the whole manifest.
-const std::array<std::string, 5> experiment_keys{"environment", "learner", "motivation", "steps", "evaluation"};
+const std::array<std::string, 6> experiment_keys{"environment", "representation", "learner",
+                                                 "motivation",  "steps",          "evaluation"};
 const std::array<std::string, 2> component_keys{"plugin", "params"};
 const std::array<std::string, 5> signal_keys{"plugin", "params", "weight", "normalize", "decay"};
 const std::array<std::string, 3> seeds_keys{"count", "list", "root"};
@@ -136,9 +137,10 @@ component resolve_component(const json& value, const json_pointer& where, plugin
                                       : R"(an object {"plugin": <id>, "params": {...}})";
   if (!value.is_object())
     check.fail("manifest.type", where, fmt::format("expected {}, found {}", shape, describe_value(value)));
-  const std::string_view role = kind == plugin_kind::environment ? "the environment"
-                                : kind == plugin_kind::learner   ? "the learner"
-                                                                 : "a motivation signal";
+  const std::string_view role = kind == plugin_kind::environment      ? "the environment"
+                                : kind == plugin_kind::representation ? "the representation"
+                                : kind == plugin_kind::learner        ? "the learner"
+                                                                      : "a motivation signal";
   if (is_signal) {
     check.check_keys(value, where, signal_keys, fmt::format("unknown key of {}", role));
   } else {
@@ -205,6 +207,7 @@ bool provides(const component& c, std::string_view capability) {
 void check_capabilities(const experiment& e, const manifest_checker& check) {
   std::vector<std::pair<const component*, json_pointer>> parts{{&e.environment, json_pointer("/environment")},
                                                                {&e.learner, json_pointer("/learner")}};
+  if (e.representation) parts.emplace_back(&*e.representation, json_pointer("/representation"));
   for (std::size_t i = 0; i < e.motivation.size(); ++i)
     parts.emplace_back(&e.motivation[i], json_pointer("/motivation") / i);
 
@@ -232,6 +235,82 @@ void check_capabilities(const experiment& e, const manifest_checker& check) {
                            skill_policy_capability, e.learner.plugin));
 }
 
+/// "state ids", "dense features or sparse features", ...: the observation parts of `parts`.
+std::string parts_text(std::uint32_t parts) {
+  std::vector<std::string_view> names;
+  if ((parts & observation_parts::state_ids) != 0) names.emplace_back("state ids");
+  if ((parts & observation_parts::dense_features) != 0) names.emplace_back("dense features");
+  if ((parts & observation_parts::sparse_features) != 0) names.emplace_back("sparse features");
+  return fmt::format("{}", fmt::join(names, " or "));
+}
+
+/// "reads state ids, which X does not yield" or, for several parts, "reads A or B, none of which X
+/// yields".
+std::string unmet_reads(std::uint32_t reads, std::string_view given_by) {
+  return std::popcount(reads) == 1 ? fmt::format("reads {}, which {} does not yield", parts_text(reads), given_by)
+                                   : fmt::format("reads {}, none of which {} yields", parts_text(reads), given_by);
+}
+
+/// An in-tree representation that yields `parts`, as an example in a refusal; empty when none does.
+std::string_view layer_yielding(std::uint32_t parts) {
+  if ((parts & observation_parts::state_ids) != 0) return "imrl/grid-v1";
+  if ((parts & observation_parts::sparse_features) != 0) return "imrl/tile-coding-v1";
+  return "";
+}
+
+std::string with_example(std::string_view example) {
+  return example.empty() ? std::string() : fmt::format(" (for example {})", example);
+}
+
+/// Refuses an experiment in which a learner, a signal or the representation reads none of the
+/// observation parts it is given: the layer is given the world's, the learner the layer's (the
+/// world's without a layer), each signal both.
+void check_observation_parts(const experiment& e, const manifest_checker& check) {
+  const auto& env = e.environment;
+  const std::uint32_t world_yields = env.library->descriptor().yields;
+  const auto met = [](std::uint32_t reads, std::uint32_t given) {
+    return reads == observation_parts::none || (reads & given) != 0;
+  };
+  const std::string world = fmt::format("environment {}", env.plugin);
+  if (e.representation) {
+    const component& layer = *e.representation;
+    const std::uint32_t reads = layer.library->descriptor().reads;
+    if (!met(reads, world_yields))
+      check.fail("manifest.reads", json_pointer("/representation/plugin"),
+                 fmt::format("representation {} {}: choose an environment that yields them, or a representation that "
+                             "reads {}",
+                             layer.plugin, unmet_reads(reads, world), parts_text(world_yields)));
+  }
+  const std::uint32_t layer_yields = e.representation ? e.representation->library->descriptor().yields : 0U;
+  const std::uint32_t learner_reads = e.learner.library->descriptor().reads;
+  if (!met(learner_reads, e.representation ? layer_yields : world_yields)) {
+    const std::string message =
+        e.representation
+            ? fmt::format("learner {} {}: choose a representation that yields them{}, or a learner that reads {}",
+                          e.learner.plugin,
+                          unmet_reads(learner_reads, fmt::format("representation {}", e.representation->plugin)),
+                          with_example(layer_yielding(learner_reads)), parts_text(layer_yields))
+            : fmt::format("learner {} {}: add a representation that yields them{}", e.learner.plugin,
+                          unmet_reads(learner_reads, world), with_example(layer_yielding(learner_reads)));
+    check.fail("manifest.reads", json_pointer("/learner/plugin"), message);
+  }
+  for (std::size_t i = 0; i < e.motivation.size(); ++i) {
+    const component& signal = e.motivation[i];
+    const std::uint32_t reads = signal.library->descriptor().reads;
+    if (met(reads, world_yields | layer_yields)) continue;
+    const std::string given_by =
+        e.representation ? fmt::format("{} nor representation {}", world, e.representation->plugin) : world;
+    check.fail("manifest.reads", json_pointer("/motivation") / i / "plugin",
+               e.representation
+                   ? fmt::format("motivation signal {} reads {}, which neither {} yields: choose a representation that "
+                                 "yields them{}, or a signal that reads {}",
+                                 signal.plugin, parts_text(reads), given_by, with_example(layer_yielding(reads)),
+                                 parts_text(world_yields | layer_yields))
+                   : fmt::format("motivation signal {} {}: add a representation that yields them{}", signal.plugin,
+                                 unmet_reads(reads, given_by), with_example(layer_yielding(reads))));
+  }
+}
+
 /// One experiment from a document holding the experiment keys (the base, or a variant merged in).
 experiment resolve_experiment(const json& doc, std::string variant, const manifest_checker& check,
                               plugin_cache& plugins) {
@@ -246,6 +325,9 @@ experiment resolve_experiment(const json& doc, std::string variant, const manife
 
   e.environment = resolve_component(required("environment", R"(an object {"plugin": <id>, "params": {...}})"),
                                     json_pointer("/environment"), plugin_kind::environment, check, plugins);
+  if (doc.contains("representation"))
+    e.representation = resolve_component(doc["representation"], json_pointer("/representation"),
+                                         plugin_kind::representation, check, plugins);
   e.learner = resolve_component(required("learner", R"(an object {"plugin": <id>, "params": {...}})"),
                                 json_pointer("/learner"), plugin_kind::learner, check, plugins);
   if (doc.contains("motivation")) {
@@ -274,6 +356,7 @@ experiment resolve_experiment(const json& doc, std::string variant, const manife
   e.evaluation.epsilon = evaluation["epsilon"].get<double>();
 
   check_capabilities(e, check);
+  check_observation_parts(e, check);
   return e;
 }
 
@@ -294,16 +377,20 @@ json experiment_json(const experiment& e) {
                   {"time_scale", signal.decay.time_scale}};
     signals.push_back(std::move(j));
   }
-  return {{"environment", component_json(e.environment)},
-          {"learner", component_json(e.learner)},
-          {"motivation", std::move(signals)},
-          {"steps", e.steps},
-          {"evaluation",
-           {{"enabled", e.evaluation.enabled},
-            {"every", e.evaluation.every},
-            {"horizon", e.evaluation.horizon},
-            {"policy", e.evaluation.policy == policy_request::kind::skill ? "skill" : "behavior"},
-            {"epsilon", e.evaluation.epsilon}}}};
+  json keys = {{"environment", component_json(e.environment)},
+               {"learner", component_json(e.learner)},
+               {"motivation", std::move(signals)},
+               {"steps", e.steps},
+               {"evaluation",
+                {{"enabled", e.evaluation.enabled},
+                 {"every", e.evaluation.every},
+                 {"horizon", e.evaluation.horizon},
+                 {"policy", e.evaluation.policy == policy_request::kind::skill ? "skill" : "behavior"},
+                 {"epsilon", e.evaluation.epsilon}}}};
+  // Absent rather than null without one, so that the resolved manifests of experiments without a
+  // layer read as they did before layers existed.
+  if (e.representation) keys["representation"] = component_json(*e.representation);
+  return keys;
 }
 
 std::uint64_t seed_index(const json& value, const json_pointer& where, const manifest_checker& check) {

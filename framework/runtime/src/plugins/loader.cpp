@@ -2,6 +2,8 @@
 
 #include <imrl/runtime/elf_check.hpp>
 
+#include "sdk_1_0.hpp"
+
 #include <boost/dll/shared_library.hpp>
 #include <dlfcn.h>
 #include <fmt/format.h>
@@ -9,6 +11,7 @@
 #include <algorithm>
 #include <array>
 #include <set>
+#include <type_traits>
 
 namespace imrl::runtime {
 
@@ -135,19 +138,25 @@ std::shared_ptr<const loaded_plugin> checked(std::shared_ptr<void> library, cons
   if (auto problem = compatibility_problem(abi_major, abi_minor, fingerprint, what))
     throw load_error(abi_compatible(abi_major, abi_minor) ? "loader.fingerprint_mismatch" : "loader.abi_mismatch",
                      *problem);
-  if (auto problem = descriptor_problem(*d)) {
-    std::string declared = valid_plugin_id(text_of(d->id)) ? std::string(d->id) : std::string();
+  // A 1.0 descriptor ends before the 1.1 fields: only its own fields are read.
+  const plugin_descriptor copy =
+      abi_minor == 0 ? sdk_1_0::upgraded(*reinterpret_cast<const sdk_1_0::plugin_descriptor*>(d)) : *d;
+  if (auto problem = descriptor_problem(copy)) {
+    std::string declared = valid_plugin_id(text_of(copy.id)) ? std::string(copy.id) : std::string();
     throw load_error("loader.bad_descriptor", fmt::format("plugin '{}' has a bad descriptor: {}", what, *problem),
                      std::move(declared));
   }
-  return std::make_shared<loaded_plugin>(std::move(library), d, std::move(path));
+  return std::make_shared<loaded_plugin>(std::move(library), copy, std::move(path));
 }
 
 /// Shares `object` with a deleter that holds `owner`, so the library that holds the object's code
-/// stays loaded until the object is gone.
+/// stays loaded until the object is gone; an object of a 1.0 plugin in its adapter.
 template <class T>
 std::shared_ptr<T> holding_plugin(std::unique_ptr<T> object, std::shared_ptr<const loaded_plugin> owner) {
   if (!object) throw plugin_error(std::string(owner->id()), "create", "the factory returned no object");
+  if constexpr (!std::is_same_v<T, representation>) {
+    if (owner->descriptor().abi_minor == 0) object = sdk_1_0::adapted(std::move(object));
+  }
   return std::shared_ptr<T>(object.release(), [owner = std::move(owner)](T* p) mutable {
     delete p; // runs the destructor, which is code in the library: before letting the library go
     owner.reset();
@@ -197,8 +206,11 @@ std::optional<std::string> compatibility_problem(std::uint32_t abi_major, std::u
 std::optional<std::string> descriptor_problem(const plugin_descriptor& d) {
   const auto kind = static_cast<std::uint32_t>(d.kind);
   if (kind < static_cast<std::uint32_t>(plugin_kind::environment) ||
-      kind > static_cast<std::uint32_t>(plugin_kind::motivation))
-    return fmt::format("kind {} is not environment (1), learner (2) or motivation (3)", kind);
+      kind > static_cast<std::uint32_t>(plugin_kind::representation))
+    return fmt::format("kind {} is not environment (1), learner (2), motivation (3) or representation (4)", kind);
+  if (d.kind == plugin_kind::representation && d.abi_minor < 1)
+    return fmt::format("kind is representation, which ABI {}.{} does not have (representations came with ABI 1.1)",
+                       d.abi_major, d.abi_minor);
   if (!valid_plugin_id(text_of(d.id)))
     return fmt::format("id '{}' is not of the form namespace/name-vN (lowercase letters, digits, '-' and '_')",
                        text_of(d.id));
@@ -215,6 +227,19 @@ std::optional<std::string> descriptor_problem(const plugin_descriptor& d) {
     if (!names.insert(name).second) return fmt::format("parameter '{}' is declared twice", name);
     if (auto problem = param_problem(p)) return fmt::format("parameter '{}': {}", name, *problem);
   }
+  constexpr std::uint32_t known_parts =
+      observation_parts::state_ids | observation_parts::dense_features | observation_parts::sparse_features;
+  if ((d.reads & ~known_parts) != 0)
+    return fmt::format("reads has bits {:#x}, which name no observation part (state_ids 1, dense_features 2, "
+                       "sparse_features 4)",
+                       d.reads & ~known_parts);
+  if ((d.yields & ~known_parts) != 0)
+    return fmt::format("yields has bits {:#x}, which name no observation part (state_ids 1, dense_features 2, "
+                       "sparse_features 4)",
+                       d.yields & ~known_parts);
+  if ((d.kind == plugin_kind::environment || d.kind == plugin_kind::representation) && d.yields == 0)
+    return fmt::format("kind is {} but yields is empty: it must yield state ids, dense features or sparse features",
+                       kind_name(d.kind));
   if (auto problem = capability_problem(d.provides, "provides")) return problem;
   if (auto problem = capability_problem(d.needs, "needs")) return problem;
 
@@ -223,9 +248,11 @@ std::optional<std::string> descriptor_problem(const plugin_descriptor& d) {
     std::string_view name;
     bool set;
   };
-  const std::array factories{factory{plugin_kind::environment, "make_environment", d.make_environment != nullptr},
-                             factory{plugin_kind::learner, "make_learner", d.make_learner != nullptr},
-                             factory{plugin_kind::motivation, "make_motivation", d.make_motivation != nullptr}};
+  const std::array factories{
+      factory{plugin_kind::environment, "make_environment", d.make_environment != nullptr},
+      factory{plugin_kind::learner, "make_learner", d.make_learner != nullptr},
+      factory{plugin_kind::motivation, "make_motivation", d.make_motivation != nullptr},
+      factory{plugin_kind::representation, "make_representation", d.make_representation != nullptr}};
   for (const factory& f : factories) {
     if (f.kind == d.kind && !f.set) return fmt::format("kind is {} but {} is not set", kind_name(d.kind), f.name);
     if (f.kind != d.kind && f.set) return fmt::format("kind is {} but {} is also set", kind_name(d.kind), f.name);
@@ -280,20 +307,27 @@ void require_kind(const loaded_plugin& plugin, plugin_kind wanted) {
 
 std::shared_ptr<environment> loaded_plugin::make_environment(const nlohmann::json& params) const {
   require_kind(*this, plugin_kind::environment);
-  return holding_plugin(guarded(id(), "create", -1, [&] { return descriptor_->make_environment(params); }),
+  return holding_plugin(guarded(id(), "create", -1, [&] { return descriptor_.make_environment(params); }),
                         shared_from_this());
 }
 
 std::shared_ptr<learner> loaded_plugin::make_learner(const nlohmann::json& params, const learner_context& ctx) const {
   require_kind(*this, plugin_kind::learner);
-  return holding_plugin(guarded(id(), "create", -1, [&] { return descriptor_->make_learner(params, ctx); }),
+  return holding_plugin(guarded(id(), "create", -1, [&] { return descriptor_.make_learner(params, ctx); }),
                         shared_from_this());
 }
 
 std::shared_ptr<motivation> loaded_plugin::make_motivation(const nlohmann::json& params,
                                                            const motivation_context& ctx) const {
   require_kind(*this, plugin_kind::motivation);
-  return holding_plugin(guarded(id(), "create", -1, [&] { return descriptor_->make_motivation(params, ctx); }),
+  return holding_plugin(guarded(id(), "create", -1, [&] { return descriptor_.make_motivation(params, ctx); }),
+                        shared_from_this());
+}
+
+std::shared_ptr<representation> loaded_plugin::make_representation(const nlohmann::json& params,
+                                                                   const representation_context& ctx) const {
+  require_kind(*this, plugin_kind::representation);
+  return holding_plugin(guarded(id(), "create", -1, [&] { return descriptor_.make_representation(params, ctx); }),
                         shared_from_this());
 }
 

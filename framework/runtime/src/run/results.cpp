@@ -266,6 +266,7 @@ void write_run_directory(const std::filesystem::path& dir, const manifest& m, co
   };
   for (const experiment& e : m.variants) {
     add_plugin(e.environment);
+    if (e.representation) add_plugin(*e.representation);
     add_plugin(e.learner);
     for (const component& c : e.motivation) add_plugin(c);
   }

@@ -151,6 +151,7 @@ json plugin_identities(const manifest& m) {
   };
   for (const experiment& e : m.variants) {
     add(e.environment);
+    if (e.representation) add(*e.representation);
     add(e.learner);
     for (const component& c : e.motivation) add(c);
   }

@@ -25,19 +25,31 @@ namespace {
 // Progress is published in batches so that the hot loop touches the shared counter rarely.
 constexpr std::int64_t progress_batch = 4096;
 
-/// Copies an observation's features into storage the runner owns: an environment's feature view
-/// is only valid until its next step, and the transition needs both s_t and s_t+1.
+/// Copies an observation into storage the runner owns: an environment's or a layer's views are
+/// only valid until its next call, and the transition needs both s_t and s_t+1. Refuses what lies
+/// outside the producer's spec: a state id past state_count (or other than 0 without states), a
+/// feature count other than the spec's, an infinite or NaN feature, active indices that are not
+/// increasing or reach sparse_features.
 class observation_buffer {
 public:
-  explicit observation_buffer(std::size_t feature_count) : features_(feature_count) {}
-  /// `call` ("reset" or "step") produced `o`. Refuses a feature count other than the spec's and
-  /// a feature that is infinite or NaN.
-  observation hold(const observation& o, std::string_view env_id, const char* call, std::int64_t step) {
-    if (o.features.size() != features_.size()) {
-      throw plugin_error(std::string(env_id), call,
-                         fmt::format("returned {} features, but its spec declares {}", o.features.size(),
-                                     features_.size()),
+  observation_buffer(state_id state_count, std::size_t feature_count, feature_index sparse_features)
+      : state_count_(state_count), state_bound_(std::max<state_id>(state_count, 1)), features_(feature_count),
+        sparse_features_(sparse_features) {
+    active_.reserve(std::min<std::size_t>(sparse_features, initial_active_room));
+  }
+  /// `call` ("reset", "step", "encode", ...) of `producer` returned `o`.
+  observation hold(const observation& o, std::string_view producer, const char* call, std::int64_t step) {
+    if (static_cast<std::uint64_t>(o.state) >= static_cast<std::uint64_t>(state_bound_)) {
+      throw plugin_error(std::string(producer), call,
+                         state_count_ == 0
+                             ? fmt::format("returned state {}, but its spec declares no states (state 0)", o.state)
+                             : fmt::format("returned state {}, outside [0, {})", o.state, state_bound_),
                          step);
+    }
+    if (o.features.size() != features_.size()) {
+      throw plugin_error(
+          std::string(producer), call,
+          fmt::format("returned {} features, but its spec declares {}", o.features.size(), features_.size()), step);
     }
     // One test for the whole row, without a branch per feature; the tests are independent of each
     // other (a running sum of x * 0 would chain a floating-point addition through every feature).
@@ -48,16 +60,47 @@ public:
     }
     if (!finite) {
       const auto bad = std::find_if(features_.begin(), features_.end(), [](double x) { return !std::isfinite(x); });
-      throw plugin_error(std::string(env_id), call,
-                         fmt::format("returned a non-finite observation (feature {} is {})", bad - features_.begin(),
-                                     *bad),
-                         step);
+      throw plugin_error(
+          std::string(producer), call,
+          fmt::format("returned a non-finite observation (feature {} is {})", bad - features_.begin(), *bad), step);
     }
-    return observation{o.state, features_};
+    hold_active(o.active, producer, call, step);
+    return observation{o.state, features_, active_};
   }
 
 private:
+  // Room for this many active indices is taken up front (a tile coder's tilings); more grows the
+  // buffer once, on the first observation that needs it.
+  static constexpr std::size_t initial_active_room = 64;
+
+  void hold_active(std::span<const feature_index> active, std::string_view producer, const char* call,
+                   std::int64_t step) {
+    active_.assign(active.begin(), active.end());
+    // As for the features: one test for the whole list. Each index must exceed the one before it
+    // (so the list is increasing, without repeats) and lie below sparse_features.
+    bool ordered = true;
+    std::int64_t previous = -1;
+    for (const feature_index i : active_) {
+      ordered &= static_cast<std::int64_t>(i) > previous;
+      previous = i;
+    }
+    ordered &= previous < static_cast<std::int64_t>(sparse_features_);
+    if (!ordered) {
+      const auto bad = std::adjacent_find(active_.begin(), active_.end(), std::greater_equal<>());
+      throw plugin_error(
+          std::string(producer), call,
+          bad != active_.end()
+              ? fmt::format("returned active indices out of order ({} then {}); they must be increasing", *bad, bad[1])
+              : fmt::format("returned active index {}, outside [0, {})", active_.back(), sparse_features_),
+          step);
+    }
+  }
+
+  state_id state_count_;
+  state_id state_bound_; // state_count, or 1 without states: state 0 only
   std::vector<double> features_;
+  feature_index sparse_features_;
+  std::vector<feature_index> active_;
 };
 
 void check_finite(double value, std::string_view plugin_id, const char* call, const char* what, std::int64_t step) {
@@ -72,36 +115,87 @@ struct signal_instance {
   std::string_view id;
 };
 
-/// The training components of one run, created in the order that fixes their seeds.
+/// What the learner and the signals are given: the world's spec, or with a layer its encoding
+/// with the world's actions and events.
+environment_spec composed_spec(const environment_spec& world, const encoding_spec& layer) {
+  environment_spec given;
+  given.state_count = layer.state_count;
+  given.action_count = world.action_count;
+  given.action_names = world.action_names;
+  given.features = layer.features;
+  given.events = world.events;
+  given.sparse_features = layer.sparse_features;
+  return given;
+}
+
+/// The training components of one run, created in the order that fixes their seeds. Not movable:
+/// the learner and the signals hold references to the specs.
 struct run_components {
+  run_components(const experiment& exp, std::uint64_t seed);
+  run_components(const run_components&) = delete;
+  run_components& operator=(const run_components&) = delete;
+
   std::shared_ptr<environment> env;
+  std::shared_ptr<representation> layer;    // null without one
+  std::optional<environment_spec> composed; // with a layer: what the learner and the signals are given
+  const environment_spec* given = nullptr;  // *composed, or the world's own spec
   std::shared_ptr<learner> agent;
   std::vector<signal_instance> signals;
 };
 
-run_components create_components(const experiment& exp, std::uint64_t seed) {
-  run_components c;
-  c.env = exp.environment.library->make_environment(exp.environment.params);
-  const environment_spec& spec = c.env->spec();
-  c.agent = exp.learner.library->make_learner(exp.learner.params,
-                                              learner_context{spec, derive_seed(seed, "learner")});
-  const predictor* pred = guarded(exp.learner.plugin, "get_predictor", -1, [&] { return c.agent->get_predictor(); });
+run_components::run_components(const experiment& exp, std::uint64_t seed) {
+  env = exp.environment.library->make_environment(exp.environment.params);
+  const environment_spec& world = env->spec();
+  given = &world;
+  if (exp.representation) {
+    const component& r = *exp.representation;
+    layer =
+        r.library->make_representation(r.params, representation_context{world, derive_seed(seed, "representation")});
+    composed =
+        composed_spec(world, guarded(r.plugin, "spec", -1, [&]() -> const encoding_spec& { return layer->spec(); }));
+    given = &*composed;
+  }
+  agent = exp.learner.library->make_learner(exp.learner.params, learner_context{*given, derive_seed(seed, "learner")});
+  const predictor* pred = guarded(exp.learner.plugin, "get_predictor", -1, [&] { return agent->get_predictor(); });
   const std::uint64_t motivation_seed = derive_seed(seed, "motivation");
   for (std::size_t i = 0; i < exp.motivation.size(); ++i) {
     const component& m = exp.motivation[i];
-    c.signals.push_back({m.library->make_motivation(
-                             m.params, motivation_context{spec, pred, derive_seed(motivation_seed, i)}),
-                         signal_combiner(m.weight, m.normalize, m.decay), m.plugin});
+    signals.push_back({m.library->make_motivation(
+                           m.params, motivation_context{*given, pred, derive_seed(motivation_seed, i), &world}),
+                       signal_combiner(m.weight, m.normalize, m.decay), m.plugin});
   }
-  return c;
 }
 
-void check_spec(const environment_spec& spec, std::string_view env_id) {
+/// Refuses a world's spec that the run cannot use, or that contradicts what its descriptor says
+/// every observation holds: state ids exactly when state_count > 0, sparse features exactly when
+/// sparse_features > 0.
+void check_spec(const environment_spec& spec, std::uint32_t yields, std::string_view env_id) {
   auto fail = [&](const std::string& what) { throw plugin_error(std::string(env_id), "spec", what); };
   if (spec.action_count <= 0) fail("declares no actions");
   if (spec.events.size() > static_cast<std::size_t>(max_events)) {
     fail(fmt::format("declares {} salient events; at most {} are supported", spec.events.size(), max_events));
   }
+  const bool states = (yields & observation_parts::state_ids) != 0;
+  if (states != (spec.state_count > 0))
+    fail(states ? "declares no states (state_count 0), but its descriptor says it yields state ids"
+                : fmt::format("declares {} states, but its descriptor says it yields no state ids (state_count must "
+                              "be 0)",
+                              spec.state_count));
+  const bool sparse = (yields & observation_parts::sparse_features) != 0;
+  if (sparse != (spec.sparse_features > 0))
+    fail(sparse ? "declares no sparse features (sparse_features 0), but its descriptor says it yields them"
+                : fmt::format("declares {} sparse features, but its descriptor says it yields none (sparse_features "
+                              "must be 0)",
+                              spec.sparse_features));
+}
+
+/// The layer's counterpart of check_spec, for the spec its encodings lie in.
+void check_encoding_spec(const encoding_spec& spec, std::uint32_t yields, std::string_view layer_id) {
+  environment_spec as_world;
+  as_world.state_count = spec.state_count;
+  as_world.action_count = 1;
+  as_world.sparse_features = spec.sparse_features;
+  check_spec(as_world, yields, layer_id);
 }
 
 event_set whole_catalogue(event_id event_count) {
@@ -179,26 +273,33 @@ private:
 /// own random streams, so that training never sees that it happened.
 class evaluator {
 public:
-  evaluator(const experiment& exp, std::uint64_t seed)
+  /// `given` is what the learner reads: the spec that `layer`'s encodings lie in.
+  evaluator(const experiment& exp, std::uint64_t seed, const environment_spec& given)
       : exp_(exp), env_(exp.environment.library->make_environment(exp.environment.params)),
-        stream_(derive_seed(seed, "evaluation")), buffer_(env_->spec().features.size()),
-        first_(env_->spec().events.size()) {}
+        stream_(derive_seed(seed, "evaluation")), world_buffer_(buffer_for(env_->spec())),
+        layer_buffer_(buffer_for(given)), first_(env_->spec().events.size()) {}
 
-  void evaluate(const learner& agent, std::int64_t at_step, std::int64_t index, std::vector<evaluation_row>& out) {
+  /// Evaluates `agent` reading the world through `layer` (nullptr: none), which stays frozen.
+  void evaluate(const learner& agent, const representation* layer, std::int64_t at_step, std::int64_t index,
+                std::vector<evaluation_row>& out) {
+    layer_ = layer;
     const auto event_count = static_cast<event_id>(env_->spec().events.size());
     const std::uint64_t episode_seed = derive_seed(stream_, static_cast<std::uint64_t>(index));
     const evaluation_settings& s = exp_.evaluation;
     if (s.policy == policy_request::kind::behavior) {
       std::fill(first_.begin(), first_.end(), 0);
-      run_episode(agent, policy_request{policy_request::kind::behavior, 0, s.epsilon, derive_seed(episode_seed, "policy")},
+      run_episode(agent,
+                  policy_request{policy_request::kind::behavior, 0, s.epsilon, derive_seed(episode_seed, "policy")},
                   episode_seed, whole_catalogue(event_count), at_step);
-      for (event_id e = 0; e < event_count; ++e) out.push_back(row(at_step, e));
+      for (event_id e = 0; e < event_count; ++e)
+        out.push_back(row(at_step, e));
     } else {
       for (event_id e = 0; e < event_count; ++e) {
         std::fill(first_.begin(), first_.end(), 0);
         event_set only;
         only.insert(e);
-        run_episode(agent, policy_request{policy_request::kind::skill, e, s.epsilon, derive_seed(episode_seed, "policy")},
+        run_episode(agent,
+                    policy_request{policy_request::kind::skill, e, s.epsilon, derive_seed(episode_seed, "policy")},
                     episode_seed, only, at_step);
         out.push_back(row(at_step, e));
       }
@@ -206,20 +307,34 @@ public:
   }
 
 private:
+  static observation_buffer buffer_for(const environment_spec& spec) {
+    return observation_buffer(spec.state_count, spec.features.size(), spec.sparse_features);
+  }
+
+  /// What the policy reads of the world's observation `o`.
+  observation seen(const observation& o, const char* call, std::int64_t at_step) {
+    const observation world = world_buffer_.hold(o, exp_.environment.plugin, call, at_step);
+    if (layer_ == nullptr) return world;
+    const std::string_view layer_id = exp_.representation->plugin;
+    return layer_buffer_.hold(guarded(layer_id, "encode_frozen", at_step, [&] { return layer_->encode_frozen(world); }),
+                              layer_id, "encode_frozen", at_step);
+  }
+
   evaluation_row row(std::int64_t at_step, event_id e) const {
     const std::int32_t first = first_[static_cast<std::size_t>(e)];
     const auto horizon = static_cast<std::int32_t>(exp_.evaluation.horizon);
     return evaluation_row{at_step, e, first > 0 ? first : horizon, first > 0};
   }
 
-  void run_episode(const learner& agent, const policy_request& request, std::uint64_t episode_seed,
-                   event_set wanted, std::int64_t at_step) {
+  void run_episode(const learner& agent, const policy_request& request, std::uint64_t episode_seed, event_set wanted,
+                   std::int64_t at_step) {
     const std::string_view env_id = exp_.environment.plugin;
     const std::string_view learner_id = exp_.learner.plugin;
-    std::unique_ptr<policy> pi = guarded(learner_id, "make_policy", at_step, [&] { return agent.make_policy(request); });
+    std::unique_ptr<policy> pi =
+        guarded(learner_id, "make_policy", at_step, [&] { return agent.make_policy(request); });
     if (!pi) return; // nothing to evaluate (a skill not formed yet): every wanted event not achieved
-    observation obs = buffer_.hold(guarded(env_id, "reset", at_step, [&] { return env_->reset(episode_seed); }),
-                                   env_id, "reset", at_step);
+    observation obs =
+        seen(guarded(env_id, "reset", at_step, [&] { return env_->reset(episode_seed); }), "reset", at_step);
     guarded(learner_id, "policy.begin_episode", at_step, [&] { pi->begin_episode(obs); });
     const action_id action_count = env_->spec().action_count;
     event_set pending = wanted;
@@ -236,14 +351,16 @@ private:
         pending.erase(e);
       });
       if (pending.empty() || r.terminated || r.truncated) return;
-      obs = buffer_.hold(r.obs, env_id, "step", at_step);
+      obs = seen(r.obs, "step", at_step);
     }
   }
 
   const experiment& exp_;
   std::shared_ptr<environment> env_;
   std::uint64_t stream_;
-  observation_buffer buffer_;
+  observation_buffer world_buffer_;
+  observation_buffer layer_buffer_;
+  const representation* layer_ = nullptr;
   std::vector<std::int32_t> first_; // per event: evaluation step of first occurrence, 0 if none yet
 };
 
@@ -273,13 +390,50 @@ private:
   std::chrono::steady_clock::time_point start_;
 };
 
+/// The observations of a training run: the world's, and what the learner reads of them (the
+/// layer's encoding, or the world's own without a layer). Two buffers of each, s_t and s_t+1.
+class training_view {
+public:
+  training_view(const run_components& c, const experiment& exp)
+      : layer_(c.layer.get()), env_id_(exp.environment.plugin),
+        layer_id_(exp.representation ? std::string_view(exp.representation->plugin) : std::string_view()),
+        world_{buffer_for(c.env->spec()), buffer_for(c.env->spec())}, encoded_{buffer_for(*c.given),
+                                                                               buffer_for(*c.given)} {}
+
+  struct pair {
+    observation world;
+    observation seen; ///< what the learner and transition::obs hold
+  };
+
+  /// Holds the world's observation `o` in buffer `slot` (0 or 1) and, with a layer, encodes it
+  /// (the layer learns from it).
+  pair hold(int slot, const observation& o, const char* call, std::int64_t step) {
+    const observation world = world_[slot].hold(o, env_id_, call, step);
+    if (layer_ == nullptr) return {world, world};
+    return {world, encoded_[slot].hold(guarded(layer_id_, "encode", step, [&] { return layer_->encode(world); }),
+                                       layer_id_, "encode", step)};
+  }
+
+private:
+  static observation_buffer buffer_for(const environment_spec& spec) {
+    return observation_buffer(spec.state_count, spec.features.size(), spec.sparse_features);
+  }
+
+  representation* layer_;
+  std::string_view env_id_, layer_id_;
+  observation_buffer world_[2];
+  observation_buffer encoded_[2];
+};
+
 void train(const experiment& exp, std::uint64_t seed, run_result& result, std::atomic<std::int64_t>* counter,
            const run_watch& watch) {
-  run_components c = create_components(exp, seed);
+  run_components c(exp, seed);
   const environment_spec& spec = c.env->spec();
   const std::string_view env_id = exp.environment.plugin;
   const std::string_view learner_id = exp.learner.plugin;
-  check_spec(spec, env_id);
+  check_spec(spec, exp.environment.library->descriptor().yields, env_id);
+  if (exp.representation)
+    check_encoding_spec(c.layer->spec(), exp.representation->library->descriptor().yields, exp.representation->plugin);
   result.event_names = spec.events;
   result.signal_count = c.signals.size();
   std::vector<double> raw(c.signals.size()); // this step's raw reward of each signal
@@ -290,7 +444,7 @@ void train(const experiment& exp, std::uint64_t seed, run_result& result, std::a
   result.intrinsic.reserve(expected_rows);
   result.intrinsic_raw.reserve(expected_rows * c.signals.size());
   std::unique_ptr<evaluator> eval;
-  if (exp.evaluation.enabled) eval = std::make_unique<evaluator>(exp, seed);
+  if (exp.evaluation.enabled) eval = std::make_unique<evaluator>(exp, seed, *c.given);
   if (eval) {
     result.evaluation.reserve(
         static_cast<std::size_t>(std::min<std::int64_t>(exp.steps / exp.evaluation.every + 1, std::int64_t{1} << 16)) *
@@ -299,28 +453,28 @@ void train(const experiment& exp, std::uint64_t seed, run_result& result, std::a
 
   occupancy_counter occupancy(exp, spec, env_id);
   const bool counts_occupancy = !exp.occupancy.features.empty();
-  observation_buffer buffers[2]{observation_buffer(spec.features.size()), observation_buffer(spec.features.size())};
+  training_view view(c, exp);
   int current = 0;
-  observation obs =
-      buffers[current].hold(guarded(env_id, "reset", 0, [&] { return c.env->reset(derive_seed(seed, "environment")); }),
-                            env_id, "reset", 0);
-  guarded(learner_id, "begin_episode", 0, [&] { c.agent->begin_episode(obs); });
+  training_view::pair obs = view.hold(
+      current, guarded(env_id, "reset", 0, [&] { return c.env->reset(derive_seed(seed, "environment")); }), "reset", 0);
+  guarded(learner_id, "begin_episode", 0, [&] { c.agent->begin_episode(obs.seen); });
 
   episode_row episode{0, 0, 0, 0.0, 0.0};
   std::int64_t evaluations = 0;
   std::int64_t unreported = 0;
   for (std::int64_t t = 0; t < exp.steps; ++t) {
-    const action_id a = guarded(learner_id, "act", t, [&] { return c.agent->act(obs); });
+    const action_id a = guarded(learner_id, "act", t, [&] { return c.agent->act(obs.seen); });
     if (a < 0 || a >= spec.action_count) {
       throw plugin_error(std::string(learner_id), "act",
                          fmt::format("chose action {} outside [0, {})", a, spec.action_count), t);
     }
     const step_result r = guarded(env_id, "step", t, [&] { return c.env->step(a); });
     check_finite(r.reward_ext, env_id, "step", "reward", t);
-    const observation next = buffers[1 - current].hold(r.obs, env_id, "step", t);
-    if (counts_occupancy) occupancy.count(t, next, env_id);
+    const training_view::pair next = view.hold(1 - current, r.obs, "step", t);
+    if (counts_occupancy) occupancy.count(t, next.world, env_id);
 
-    transition tr{obs, a, next, r.reward_ext, 0.0, r.events, r.terminated, r.truncated, t};
+    transition tr{obs.seen,     a,           next.seen, r.reward_ext, 0.0,       r.events,
+                  r.terminated, r.truncated, t,         obs.world,    next.world};
     double reward_int = 0.0;
     for (std::size_t i = 0; i < c.signals.size(); ++i) {
       signal_instance& s = c.signals[i];
@@ -341,13 +495,14 @@ void train(const experiment& exp, std::uint64_t seed, run_result& result, std::a
     if (r.terminated || r.truncated) {
       result.episodes.push_back(episode);
       episode = episode_row{episode.episode + 1, t + 1, 0, 0.0, 0.0};
-      obs = buffers[current].hold(guarded(env_id, "reset", t, [&] { return c.env->reset(); }), env_id, "reset", t);
-      guarded(learner_id, "begin_episode", t, [&] { c.agent->begin_episode(obs); });
+      obs = view.hold(current, guarded(env_id, "reset", t, [&] { return c.env->reset(); }), "reset", t);
+      guarded(learner_id, "begin_episode", t, [&] { c.agent->begin_episode(obs.seen); });
     } else {
       obs = next;
       current = 1 - current;
     }
-    if (eval && (t + 1) % exp.evaluation.every == 0) eval->evaluate(*c.agent, t + 1, evaluations++, result.evaluation);
+    if (eval && (t + 1) % exp.evaluation.every == 0)
+      eval->evaluate(*c.agent, c.layer.get(), t + 1, evaluations++, result.evaluation);
     result.steps_done = t + 1;
     if (++unreported == progress_batch) {
       if (counter) counter->fetch_add(unreported, std::memory_order_relaxed);

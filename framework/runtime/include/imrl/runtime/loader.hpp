@@ -44,28 +44,34 @@ public:
   static std::shared_ptr<const loaded_plugin> from_descriptor(const plugin_descriptor& d,
                                                               std::filesystem::path origin = {});
 
-  [[nodiscard]] const plugin_descriptor& descriptor() const noexcept { return *descriptor_; }
-  [[nodiscard]] std::string_view id() const noexcept { return descriptor_->id; }
-  [[nodiscard]] plugin_kind kind() const noexcept { return descriptor_->kind; }
+  /// The host's copy of the plugin's descriptor: for a plugin of an older minor ABI, its fields
+  /// and, for the fields that minor lacks, their defaults.
+  [[nodiscard]] const plugin_descriptor& descriptor() const noexcept { return descriptor_; }
+  [[nodiscard]] std::string_view id() const noexcept { return descriptor_.id; }
+  [[nodiscard]] plugin_kind kind() const noexcept { return descriptor_.kind; }
   /// The library file; empty for a linked-in descriptor.
   [[nodiscard]] const std::filesystem::path& path() const noexcept { return path_; }
 
   /// Create objects; `params` must be complete (see manifest.hpp). An exception from the
   /// factory, or no object from it, is reported as plugin_error naming this plugin and the call;
   /// asking for another kind than this plugin's throws user_error "loader.wrong_kind".
-  /// Each object holds this plugin (hence its library) until the object is destroyed.
+  /// Each object holds this plugin (hence its library) until the object is destroyed. The objects
+  /// of a 1.0 plugin come wrapped in adapters that translate its layouts, so that callers see
+  /// only objects of this host's ABI.
   [[nodiscard]] std::shared_ptr<environment> make_environment(const nlohmann::json& params) const;
   [[nodiscard]] std::shared_ptr<learner> make_learner(const nlohmann::json& params,
                                                       const learner_context& ctx) const;
   [[nodiscard]] std::shared_ptr<motivation> make_motivation(const nlohmann::json& params,
                                                             const motivation_context& ctx) const;
+  [[nodiscard]] std::shared_ptr<representation> make_representation(const nlohmann::json& params,
+                                                                    const representation_context& ctx) const;
 
-  loaded_plugin(std::shared_ptr<void> library, const plugin_descriptor* d, std::filesystem::path p)
+  loaded_plugin(std::shared_ptr<void> library, const plugin_descriptor& d, std::filesystem::path p)
       : library_(std::move(library)), descriptor_(d), path_(std::move(p)) {}
 
 private:
   std::shared_ptr<void> library_; // a boost::dll::shared_library, or null for linked-in plugins
-  const plugin_descriptor* descriptor_;
+  plugin_descriptor descriptor_;
   std::filesystem::path path_;
 };
 

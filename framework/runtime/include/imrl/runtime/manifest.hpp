@@ -72,6 +72,9 @@ inline constexpr std::int64_t max_occupancy_values = 4096;
 struct experiment {
   std::string variant;   ///< "base" for the base manifest, else the variant's name
   component environment;
+  /// The layer between the world and the learner (manifest key `representation`); absent: the
+  /// learner and the signals read the world's own observations.
+  std::optional<component> representation;
   component learner;
   std::vector<component> motivation;
   std::int64_t steps = 0;
@@ -94,7 +97,7 @@ struct manifest {
 /// plugin_path). Throws user_error whose message names the file, the JSON pointer of the bad value,
 /// its line when it can be found in source.text, what was expected, and "did you mean" for near
 /// misses. Ids: "manifest.unknown_key", "manifest.missing_key", "manifest.type", "manifest.range",
-/// "manifest.choice", "manifest.kind", "manifest.capability", "manifest.variant",
+/// "manifest.choice", "manifest.kind", "manifest.capability", "manifest.reads", "manifest.variant",
 /// "manifest.conflict" and "manifest.duplicate" (seeds), "manifest.nothing_to_run", and the
 /// resolver's own ("registry.unknown_id", ...) prefixed with where the id is written.
 ///
