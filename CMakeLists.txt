@@ -71,7 +71,7 @@ endif()
 # The CMake package: the SDK headers, imrl::sdk and imrl_add_plugin() for out-of-tree plugins, the
 # host (imrl::imrl) and the conformance suite (imrl::conformance) with the libraries it needs.
 include(CMakePackageConfigHelpers)
-install(TARGETS imrl_sdk EXPORT imrl-targets)
+install(TARGETS imrl_sdk imrl_nn EXPORT imrl-targets)
 if(TARGET imrl_conformance)
   set(IMRL_PACKAGE_NEEDS_GTEST ON)
 else()

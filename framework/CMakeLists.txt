@@ -9,4 +9,11 @@ target_compile_definitions(imrl_sdk INTERFACE BOOST_DLL_USE_STD_FS)
 target_link_libraries(imrl_sdk INTERFACE nlohmann_json::nlohmann_json Boost::headers)
 install(DIRECTORY include/imrl DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 
+# imrl::nn: the small networks on Eigen (include/imrl/nn), header-only; a plugin that uses them
+# links this instead of imrl::sdk, so the others do not depend on Eigen.
+add_library(imrl_nn INTERFACE)
+add_library(imrl::nn ALIAS imrl_nn)
+set_target_properties(imrl_nn PROPERTIES EXPORT_NAME nn)
+target_link_libraries(imrl_nn INTERFACE imrl_sdk Eigen3::Eigen)
+
 add_subdirectory(runtime)
