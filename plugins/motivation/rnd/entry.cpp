@@ -1,0 +1,3 @@
+#include "rnd.hpp"
+
+IMRL_PLUGIN(imrl::rnd::descriptor())
