@@ -1,0 +1,3 @@
+#include "hash_count.hpp"
+
+IMRL_PLUGIN(imrl::hash_count::descriptor())
