@@ -1,0 +1,3 @@
+#include "forward_model.hpp"
+
+IMRL_PLUGIN(imrl::forward_model::descriptor())
