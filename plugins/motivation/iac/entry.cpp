@@ -1,0 +1,3 @@
+#include "iac.hpp"
+
+IMRL_PLUGIN(imrl::iac::descriptor())
