@@ -1,6 +1,7 @@
 #include "benchmarks.hpp"
 
 #include "event_grid.hpp"
+#include "signals.hpp"
 
 #include <imrl/random.hpp>
 #include <imrl/registry/registry.hpp>
@@ -283,6 +284,7 @@ const std::vector<group>& groups() {
       {"sweep", "100 seeds of the paper's experiment with the imrl command, --jobs 1 and 2", sweep},
       {"rooms", "cost per agent step as the playworld's rooms grow from 5x5 to 50x50", room_scaling},
       {"events", "cost per agent step as the number of salient events (options) grows", event_scaling},
+      {"signals", "feature-space signals' cost per step on 16 features; RND against PyTorch", feature_signal_costs},
   };
   return all;
 }
