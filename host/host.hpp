@@ -54,6 +54,7 @@ command_action add_plugins_command(CLI::App& app);
 command_action add_describe_command(CLI::App& app);
 command_action add_plot_command(CLI::App& app);
 command_action add_compare_command(CLI::App& app);
+command_action add_summary_command(CLI::App& app);
 command_action add_check_command(CLI::App& app);
 command_action add_new_command(CLI::App& app);
 

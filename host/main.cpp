@@ -19,7 +19,7 @@ int main(int argc, char** argv) {
   for (int i = 0; i < argc; ++i) command_line += (i ? " " : "") + std::string(argv[i]);
   const std::vector<command_action> commands{add_run_command(app, command_line), add_validate_command(app),
                                              add_plugins_command(app), add_describe_command(app),
-                                             add_plot_command(app), add_compare_command(app), add_check_command(app),
+                                             add_plot_command(app), add_compare_command(app), add_summary_command(app), add_check_command(app),
                                              add_new_command(app)};
   try {
     app.parse(argc, argv);
@@ -33,6 +33,10 @@ int main(int argc, char** argv) {
       // An action returns -1 when its subcommand was not the one chosen.
       if (const int status = action(); status >= 0) return status;
     }
+  } catch (const imrl::runtime::user_errors& e) {
+    for (const imrl::runtime::user_error& each : e.errors()) fmt::print(stderr, "imrl: {}\n", each.what());
+    fmt::print(stderr, "imrl: {}\n", e.summary());
+    return exit_user_error;
   } catch (const imrl::runtime::user_error& e) {
     fmt::print(stderr, "imrl: {}\n", e.what());
     return exit_user_error;

@@ -5,6 +5,8 @@
 #   scripts/quickstart.sh sanitize build the whole test suite with AddressSanitizer (leaks checked) and
 #                                  UndefinedBehaviorSanitizer, run it, then fuzz the manifest code for 60 s
 # Re-running is cheap: installed packages and an existing build are reused.
+# IMRL_QUICKSTART_BUILD_DIR (default build) and IMRL_QUICKSTART_CONFIGURE_ONLY=1 (stop once the
+# paper's build is configured) let the test suite check what the paper job builds.
 set -euo pipefail
 
 job=${1:-}
@@ -17,7 +19,8 @@ top=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 cd "$top"
 
 packages=(cmake ninja-build g++ git pkg-config libboost-dev libeigen3-dev libfmt-dev nlohmann-json3-dev
-          libcli11-dev libgtest-dev python3 python3-matplotlib python3-numpy)
+          libcli11-dev zlib1g-dev python3 python3-matplotlib python3-numpy python3-pandas python3-scipy)
+[[ $job != paper ]] && packages+=(libgtest-dev)
 [[ $job == sanitize ]] && packages+=(clang-14 libclang-rt-14-dev)
 missing=()
 for p in "${packages[@]}"; do
@@ -33,10 +36,13 @@ fi
 
 jobs=$(nproc)
 if [[ $job == paper ]]; then
-  cmake -S . -B build -G Ninja -DCMAKE_BUILD_TYPE=Release
-  cmake --build build -j "$jobs"
-  build/bin/imrl run manifests/playworld.json --out runs/playworld --force
-  echo "quickstart: figures in runs/playworld/figures, summary in runs/playworld/summary.json"
+  # Only what the paper's experiment runs: the host, the plugins and the figure scripts; the tests
+  # and benchmarks are the test job's.
+  build=${IMRL_QUICKSTART_BUILD_DIR:-build}
+  cmake -S . -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=Release -DIMRL_BUILD_TESTS=OFF -DIMRL_BUILD_BENCH=OFF
+  [[ ${IMRL_QUICKSTART_CONFIGURE_ONLY:-} == 1 ]] && exit 0
+  cmake --build "$build" -j "$jobs"
+  "$build"/bin/imrl run manifests/playworld.json --out runs/playworld --force
 elif [[ $job == test ]]; then
   cmake -S . -B build-test -G Ninja -DCMAKE_BUILD_TYPE=Release -DIMRL_WARNINGS_AS_ERRORS=ON
   cmake --build build-test -j "$jobs"

@@ -10,7 +10,7 @@ target_include_directories(imrl_runtime PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT
                                                $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>
                            PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src ${PROJECT_BINARY_DIR}/generated)
 target_link_libraries(imrl_runtime PUBLIC imrl::sdk fmt::fmt Threads::Threads ${CMAKE_DL_LIBS}
-                      PRIVATE $<BUILD_INTERFACE:imrl_warnings>)
+                      PRIVATE ZLIB::ZLIB $<BUILD_INTERFACE:imrl_warnings>)
 # Installed for the conformance library (imrl::conformance), which out-of-tree plugin tests link.
 install(TARGETS imrl_runtime EXPORT imrl-targets ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
 install(DIRECTORY include/imrl DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})

@@ -1,6 +1,7 @@
 // imrl run: every variant x seed of a manifest, then the run directory and its figures.
 #include "host.hpp"
 
+#include <imrl/runtime/digest.hpp>
 #include <imrl/runtime/results.hpp>
 #include <imrl/runtime/run_store.hpp>
 #include <imrl/runtime/runner.hpp>
@@ -232,6 +233,8 @@ int run(const run_options& o, const std::string& command_line) {
   int plotted = o.no_plot ? exit_ok : draw_figures(m.output);
   // With variants, their comparison over seeds follows the figures; --no-plot skips both.
   if (plotted == exit_ok && !o.no_plot && m.variants.size() > 1) plotted = compare_variants(m.output, "");
+  // The result itself, from the files just written: what `imrl summary` prints again.
+  fmt::print("{}", runtime::format_digest(runtime::read_results_digest(m.output)));
   const auto failed = static_cast<std::size_t>(
       std::count_if(results.begin(), results.end(), [](const runtime::run_result& r) { return !r.ok; }));
   if (failed > 0) {
@@ -242,7 +245,7 @@ int run(const run_options& o, const std::string& command_line) {
                failed, results.size(), results.size() - failed, m.output.string());
     return exit_failed;
   }
-  fmt::print("{}\n", m.output.string());
+  fmt::print("run directory: {}\n", m.output.string());
   return plotted;
 }
 

@@ -17,7 +17,6 @@ figures, which say "no data".
 """
 
 import argparse
-import csv
 import json
 import math
 import os
@@ -32,6 +31,7 @@ matplotlib.use("Agg")
 # The backend must be chosen before pyplot loads.
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
+import pandas as pd  # noqa: E402
 from matplotlib.lines import Line2D  # noqa: E402
 from matplotlib.patches import Patch  # noqa: E402
 from matplotlib.ticker import FixedLocator, MaxNLocator, StrMethodFormatter  # noqa: E402
@@ -96,36 +96,60 @@ def read_manifest(run_dir):
     return manifest
 
 
-def read_table(path, columns, numeric):
-    """Rows of the CSV at `path` as dicts of `columns` (other columns are ignored); the columns in
-    `numeric` are converted to float. A file without a header or rows gives no rows."""
+def read_frame(path, columns, numeric):
+    """The CSV at `path` as a DataFrame of `columns` (other columns are ignored), read by pandas'
+    C parser: the columns in `numeric` as float, the others as text (categorical, as they repeat).
+    A file without a header or rows gives an empty frame."""
     if not os.path.isfile(path):
         raise input_error(f"missing {path}")
-    rows = []
-    with open(path, newline="", encoding="utf-8") as stream:
-        reader = csv.DictReader(stream)
-        if reader.fieldnames is None:
-            return rows
-        absent = [name for name in columns if name not in reader.fieldnames]
-        if absent:
-            raise input_error(f"{path}: missing column(s) {', '.join(absent)}; "
-                              f"expected a header starting {','.join(columns)}")
-        for row in reader:
-            record = {}
-            for name in columns:
-                value = row[name]
-                if value is None:
-                    raise input_error(f"{path}:{reader.line_num}: too few fields")
-                if name in numeric:
-                    try:
-                        record[name] = float(value)
-                    except ValueError as error:
-                        raise input_error(f"{path}:{reader.line_num}: {name} is '{value}', "
-                                          "not a number") from error
-                else:
-                    record[name] = value
-            rows.append(record)
-    return rows
+    try:
+        header = pd.read_csv(path, nrows=0).columns
+    except pd.errors.EmptyDataError:
+        header = None
+    if header is None:
+        return pd.DataFrame({name: pd.Series(dtype=float if name in numeric else "category")
+                             for name in columns})
+    absent = [name for name in columns if name not in header]
+    if absent:
+        raise input_error(f"{path}: missing column(s) {', '.join(absent)}; "
+                          f"expected a header starting {','.join(columns)}")
+    types = {name: float if name in numeric else "category" for name in columns}
+    try:
+        frame = pd.read_csv(path, usecols=list(columns), dtype=types, keep_default_na=False,
+                            engine="c")
+    except ValueError:
+        frame = None  # a value that is not a number: found and named below
+    if frame is None or frame[[name for name in columns if name in numeric]].isna().any().any():
+        raise input_error(not_a_number(path, columns, numeric))
+    return frame[list(columns)]
+
+
+def not_a_number(path, columns, numeric):
+    """The message naming the first field of `numeric` at `path` that is not a number."""
+    text = pd.read_csv(path, usecols=list(columns), dtype=str, keep_default_na=False)
+    for name in columns:
+        if name not in numeric:
+            continue
+        values = pd.to_numeric(text[name], errors="coerce")
+        bad = values.isna()
+        if bad.any():
+            index = int(np.flatnonzero(bad.to_numpy())[0])
+            # Line 1 is the header.
+            return f"{path}:{index + 2}: {name} is '{text[name].iloc[index]}', not a number"
+    return f"{path}: a row has too few fields"
+
+
+def read_table(path, columns, numeric):
+    """Rows of the CSV at `path` as dicts of `columns`, as read_frame reads them."""
+    frame = read_frame(path, columns, numeric)
+    return [{name: (float(value) if name in numeric else str(value))
+             for name, value in zip(columns, row)}
+            for row in frame.itertuples(index=False, name=None)]
+
+
+def unique_in_order(column):
+    """The distinct values of a frame's column, as text, in the order they first appear."""
+    return [str(value) for value in column.unique()] if len(column) else []
 
 
 def ordered_unique(values):
@@ -254,12 +278,29 @@ def broken_at_gaps(points, gap):
     return np.insert(points, breaks, np.nan, axis=0)
 
 
+def occurrences(rows):
+    """Per (event, seed) of the intrinsic `rows` (a frame), the (step, reward) rows of its
+    occurrences in the order of the file."""
+    if not len(rows):
+        return {}
+    events = rows["event"].astype(str).to_numpy()
+    seeds = rows["seed"].astype(str).to_numpy()
+    points = rows[["step", "reward"]].to_numpy(dtype=float)
+    keys = pd.MultiIndex.from_arrays([events, seeds])
+    codes, uniques = pd.factorize(keys)
+    # A stable sort keeps each run's occurrences in the order of the file.
+    order = np.argsort(codes, kind="stable")
+    bounds = np.flatnonzero(np.diff(codes[order])) + 1
+    return {uniques[codes[group[0]]]: points[group]
+            for group in np.split(order, bounds)}
+
+
 def draw_intrinsic(context, variant, seeds, last_step, stem, title_detail):
     """Figure 2: the intrinsic reward of every occurrence of each event up to `last_step` in the
     first of `seeds` (the variant's seeds with data), and the binned median over seeds when there
     are several."""
     bin_width = context["bin"] * max(1, math.ceil(last_step / (MAX_MEDIAN_BINS * context["bin"])))
-    rows = [row for row in context["intrinsic"] if row["variant"] == variant]
+    rows = context["intrinsic_of"](variant)
     fig, ax = plt.subplots(figsize=(9.0, 4.8), layout="constrained")
     style_axes(ax)
     ax.set_xlim(0, last_step)
@@ -271,16 +312,13 @@ def draw_intrinsic(context, variant, seeds, last_step, stem, title_detail):
         details = (title_detail, seed_count(seeds))
     else:
         shown = seeds[0]
-        runs = {}
-        for row in rows:
-            if row["step"] <= last_step:
-                occurrence = (row["step"], row["reward"])
-                runs.setdefault((row["event"], row["seed"]), []).append(occurrence)
+        runs = occurrences(rows[rows["step"].to_numpy() <= last_step])
         drew_median = False
         for index, event in enumerate(context["events"]):
             colour = EVENT_COLOURS[index % len(EVENT_COLOURS)]
             marker = EVENT_MARKERS[index % len(EVENT_MARKERS)]
-            points = np.array(sorted(runs.get((event, shown), [])), dtype=float).reshape(-1, 2)
+            points = runs.get((event, shown), np.empty((0, 2)))
+            points = points[np.lexsort((points[:, 1], points[:, 0]))]
             label = event_label(event) if len(points) else \
                 f"{event_label(event)} (none in seed {shown})"
             # Smaller markers where occurrences crowd, so that later ones do not bury earlier ones.
@@ -289,8 +327,7 @@ def draw_intrinsic(context, variant, seeds, last_step, stem, title_detail):
             line, = ax.plot(drawn[:, 0], drawn[:, 1], color=colour, marker=marker,
                             markersize=size, linewidth=0.6, alpha=0.85, label=label)
             line.set_rasterized(len(points) > SVG_RASTER_POINTS)
-            seed_runs = [np.array(runs[(event, seed)], dtype=float) for seed in seeds
-                         if (event, seed) in runs]
+            seed_runs = [runs[(event, seed)] for seed in seeds if (event, seed) in runs]
             if len(seeds) > 1 and seed_runs:
                 edges, medians = binned_median([(run[:, 0], run[:, 1]) for run in seed_runs],
                                                bin_width, last_step)
@@ -300,7 +337,7 @@ def draw_intrinsic(context, variant, seeds, last_step, stem, title_detail):
         ax.set_ylim(bottom=min(0.0, ax.get_ylim()[0]))
         place_legend(ax, [Line2D([], [], color="0.4", linewidth=2.0, alpha=0.5,
                                  label=f"median of {len(seeds)} seeds")] if drew_median else [])
-        if not any(row["step"] <= last_step for row in rows):
+        if not (rows["step"].to_numpy() <= last_step).any():
             note_no_data(ax)
         details = (title_detail, f"seed {shown} shown of {seed_count(seeds)}"
                    + (f"; pale steps: median over seeds in {bin_width:,g}-step bins"
@@ -319,13 +356,18 @@ def horizon_locator(horizon):
 
 
 def steps_to_event_quartiles(rows, horizon):
-    """Per event of the evaluation `rows`: the evaluation steps in order, and for each the 25th,
-    50th and 75th percentiles over seeds of the steps to the event (numpy's linear
-    interpolation), a missed event counting as the whole horizon, as in the paper."""
+    """Per event of the evaluation `rows` (a frame or a list of dicts): the evaluation steps in
+    order, and for each the 25th, 50th and 75th percentiles over seeds of the steps to the event
+    (numpy's linear interpolation), a missed event counting as the whole horizon, as in the
+    paper."""
+    if isinstance(rows, pd.DataFrame):
+        rows = rows[["event", "step", "steps", "achieved"]]
+        rows = [dict(zip(("event", "step", "steps", "achieved"), row))
+                for row in rows.itertuples(index=False, name=None)]
     by_event = {}
     for row in rows:
         steps = row["steps"] if row["achieved"] else horizon
-        by_event.setdefault(row["event"], {}).setdefault(row["step"], []).append(steps)
+        by_event.setdefault(str(row["event"]), {}).setdefault(row["step"], []).append(steps)
     result = {}
     for event, by_step in by_event.items():
         steps = sorted(by_step)
@@ -340,8 +382,8 @@ def draw_steps_to_event(context, variant, settings, stem):
     evaluation = settings.get("evaluation") if isinstance(settings.get("evaluation"), dict) else {}
     horizon = positive_number(evaluation.get("horizon"), DEFAULT_HORIZON)
     total_steps = positive_number(settings.get("steps"), None)
-    rows = [row for row in context["evaluation"] if row["variant"] == variant]
-    seeds = ordered_unique(row["seed"] for row in rows)
+    rows = context["evaluation_of"](variant)
+    seeds = unique_in_order(rows["seed"])
     fig, ax = plt.subplots(figsize=(9.0, 4.8), layout="constrained")
     style_axes(ax)
     ax.set_ylim(0, horizon * 1.03)  # a little room so a line at the horizon is not cut in half
@@ -355,12 +397,12 @@ def draw_steps_to_event(context, variant, settings, stem):
                f"{seed_count(seeds)}",
                f"{evaluation.get('policy', 'behavior')} policy, \u03b5 = {epsilon}, "
                f"horizon {horizon:g} steps")
-    if not rows:
+    if not len(rows):
         ax.set_xlim(0, total_steps or 1)
         disabled = evaluation.get("enabled") is False
         note_no_data(ax, "no data (evaluation disabled)" if disabled else "no data")
     else:
-        last = max(row["step"] for row in rows)
+        last = rows["step"].max()
         ax.set_xlim(0, max(total_steps or 0, last))
         quartiles_by_event = steps_to_event_quartiles(rows, horizon)
         for index, event in enumerate(context["events"]):
@@ -380,19 +422,28 @@ def draw_steps_to_event(context, variant, settings, stem):
 
 def plot_run(run_dir, out_dir, bin_width):
     manifest = read_manifest(run_dir)
-    evaluation = read_table(os.path.join(run_dir, "evaluation.csv"), EVALUATION_COLUMNS,
+    evaluation = read_frame(os.path.join(run_dir, "evaluation.csv"), EVALUATION_COLUMNS,
                             {"step", "steps", "achieved"})
-    intrinsic = read_table(os.path.join(run_dir, "intrinsic.csv"), INTRINSIC_COLUMNS,
+    intrinsic = read_frame(os.path.join(run_dir, "intrinsic.csv"), INTRINSIC_COLUMNS,
                            {"step", "reward"})
-    variants = ordered_unique(manifest_variants(manifest) + [row["variant"] for row in evaluation]
-                              + [row["variant"] for row in intrinsic])
+    variants = ordered_unique(manifest_variants(manifest) + unique_in_order(evaluation["variant"])
+                              + unique_in_order(intrinsic["variant"]))
+    by_variant = {}
+
+    def rows_of(frame, name):
+        def of(variant):
+            if (name, variant) not in by_variant:
+                by_variant[(name, variant)] = frame[frame["variant"] == variant]
+            return by_variant[(name, variant)]
+        return of
+
     context = {
         "name": str(manifest.get("name", os.path.basename(os.path.abspath(run_dir)))),
-        "evaluation": evaluation,
-        "intrinsic": intrinsic,
+        "evaluation_of": rows_of(evaluation, "evaluation"),
+        "intrinsic_of": rows_of(intrinsic, "intrinsic"),
         # The host writes evaluation rows in catalogue order; events seen only in training follow.
-        "events": ordered_unique([row["event"] for row in evaluation]
-                                 + [row["event"] for row in intrinsic]),
+        "events": ordered_unique(unique_in_order(evaluation["event"])
+                                 + unique_in_order(intrinsic["event"])),
         "bin": bin_width,
         "out": out_dir,
     }
@@ -403,12 +454,14 @@ def plot_run(run_dir, out_dir, bin_width):
     for variant in variants:
         suffix = f"-{file_safe(variant)}" if len(variants) > 1 else ""
         settings = variant_settings(manifest, variant)
-        rows = [row for row in intrinsic + evaluation if row["variant"] == variant]
-        present = {row["seed"] for row in rows}
-        seeds = [seed for seed in ordered_unique(seed_order + [row["seed"] for row in rows])
-                 if seed in present]
+        trained, evaluated = context["intrinsic_of"](variant), context["evaluation_of"](variant)
+        appearing = ordered_unique(unique_in_order(trained["seed"])
+                                   + unique_in_order(evaluated["seed"]))
+        present = set(appearing)
+        seeds = [seed for seed in ordered_unique(seed_order + appearing) if seed in present]
+        steps_seen = [float(frame["step"].max()) for frame in (trained, evaluated) if len(frame)]
         last_step = positive_number(settings.get("steps"), None) or \
-            max((row["step"] for row in rows), default=FIRST_STEPS)
+            max(steps_seen, default=FIRST_STEPS)
         first_steps = min(FIRST_STEPS, last_step)
         draw_intrinsic(context, variant, seeds, first_steps, f"fig2-intrinsic-first5000{suffix}",
                        f"intrinsic reward of each salient event, first {first_steps:,.0f} steps")

@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include <algorithm>
 #include <array>
 #include <cstdio>
 #include <filesystem>
@@ -147,6 +148,97 @@ TEST_F(e2e, ValidateReportsABadParameterWithPointerLineAndSuggestion) {
   const auto ok = host("validate " + data("gridworld-small.json"));
   EXPECT_EQ(ok.status, 0) << ok.output;
   EXPECT_NE(ok.output.find("valid: 2 variant(s) x 3 seed(s)"), std::string::npos) << ok.output;
+}
+
+TEST_F(e2e, ValidateAndRunReportEveryErrorInOnePass) {
+  for (const std::string command : {"validate ", "run "}) {
+    const auto r = host(command + data("bad-twice.json") + " --out '" + out("never").string() + "'");
+    EXPECT_EQ(r.status, 2) << r.output;
+    const std::string file = data("bad-twice.json");
+    const std::string expected =
+        "imrl: [imrl.manifest.name] " + file + ":2: /name: \"../bad-twice\" contains a path separator" + "";
+    EXPECT_NE(r.output.find(expected), std::string::npos) << r.output;
+    EXPECT_NE(r.output.find("imrl: [imrl.manifest.range] " + file + ":3: /environment/params/size: 400 is outside"),
+              std::string::npos)
+        << r.output;
+    EXPECT_NE(r.output.find("imrl: [imrl.manifest.unknown_key] " + file +
+                            ":5: /learner/params/alpah: unknown parameter of imrl/q-learning-v1; did you mean 'alpha'?"),
+              std::string::npos)
+        << r.output;
+    EXPECT_NE(r.output.find("imrl: " + file + ": 3 errors"), std::string::npos) << r.output;
+    EXPECT_FALSE(fs::exists(out("never")));
+  }
+}
+
+/// The lines of `text` from the first that starts with `first` on.
+std::string from_line(const std::string& text, const std::string& first) {
+  const auto at = text.starts_with(first) ? 0 : text.find("\n" + first);
+  return at == std::string::npos ? "" : text.substr(at == 0 ? 0 : at + 1);
+}
+
+TEST_F(e2e, RunEndsWithTheResultTableAndSummaryPrintsItAgain) {
+  const fs::path dir = out("table");
+  const auto r = host("run " + data("gridworld-small.json") + " --no-plot --out '" + dir.string() + "'");
+  ASSERT_EQ(r.status, 0) << r.output;
+  const auto summary = nlohmann::json::parse(read(dir / "summary.json"));
+  const std::string table = from_line(r.output, "gridworld-small: 2 variant(s) x 3 seed(s), 3,000 steps each");
+  ASSERT_FALSE(table.empty()) << r.output;
+  EXPECT_NE(table.find("variant         event"), std::string::npos) << table;
+  // One row per variant and event, with summary.json's numbers.
+  std::size_t rows = 0;
+  for (const auto& [variant, entry] : summary["variants"].items()) {
+    for (const auto& [event, e] : entry["events"].items()) {
+      ++rows;
+      const auto& acquisition = e["acquisition_step"];
+      const auto number = [](const nlohmann::json& v) {
+        if (v.is_null()) return std::string("-");
+        const std::string digits = std::to_string(v.get<long long>());
+        std::string grouped;
+        for (std::size_t i = 0; i < digits.size(); ++i) {
+          if (i > 0 && (digits.size() - i) % 3 == 0) grouped.push_back(',');
+          grouped.push_back(digits[i]);
+        }
+        return grouped;
+      };
+      std::string acquired = number(acquisition["median"]);
+      if (!acquisition["q1"].is_null() && !acquisition["q3"].is_null())
+        acquired += " [" + number(acquisition["q1"]) + ", " + number(acquisition["q3"]) + "]";
+      const std::size_t never = 3 - acquisition["acquired"].get<std::size_t>();
+      char rate[32];
+      std::snprintf(rate, sizeof rate, "%.2f", e["final"]["achievement_rate"].get<double>());
+      std::string label = event;
+      std::replace(label.begin(), label.end(), '_', ' ');
+      const auto line_at = table.find("  " + variant + " ");
+      ASSERT_NE(line_at, std::string::npos) << variant << "\n" << table;
+      bool found = false;
+      for (std::size_t at = line_at; at != std::string::npos; at = table.find("\n  " + variant + " ", at + 1)) {
+        const std::string line = table.substr(at, table.find('\n', at + 1) - at);
+        if (line.find(" " + label + " ") == std::string::npos) continue;
+        found = true;
+        EXPECT_NE(line.find(acquired), std::string::npos) << acquired << " in " << line;
+        EXPECT_NE(line.find(std::to_string(never) + "/3"), std::string::npos) << line;
+        EXPECT_NE(line.find(rate), std::string::npos) << rate << " in " << line;
+      }
+      EXPECT_TRUE(found) << variant << " " << label << "\n" << table;
+    }
+  }
+  EXPECT_GT(rows, 0U);
+  EXPECT_NE(r.output.find("run directory: " + dir.string()), std::string::npos) << r.output;
+
+  const auto again = host("summary '" + dir.string() + "'");
+  ASSERT_EQ(again.status, 0) << again.output;
+  EXPECT_EQ(again.output, table.substr(0, table.find("run directory: ")));
+  const auto as_json = host("summary '" + dir.string() + "' --json");
+  ASSERT_EQ(as_json.status, 0) << as_json.output;
+  const auto digest = nlohmann::json::parse(as_json.output);
+  EXPECT_EQ(digest["events"].size(), rows);
+  EXPECT_EQ(digest["seeds"], 3);
+  for (const auto& row : digest["events"]) {
+    const auto& e = summary["variants"][row["variant"].get<std::string>()]["events"][row["event"].get<std::string>()];
+    EXPECT_EQ(row["median"], e["acquisition_step"]["median"]);
+    EXPECT_EQ(row["final_rate"], e["final"]["achievement_rate"]);
+  }
+  EXPECT_EQ(host("summary '" + out("nothing").string() + "'").status, 2);
 }
 
 TEST_F(e2e, PluginsListsTheInTreePluginsAsJson) {

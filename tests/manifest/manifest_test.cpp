@@ -814,3 +814,102 @@ TEST(ManifestDidYouMean, SuggestsCloseWordsOnly) {
 }
 
 } // namespace
+
+// --- every error in one pass ------------------------------------------------------------------
+
+namespace {
+
+/// The errors of the user_errors that resolving `text` throws, as "[imrl.<id>] <message>" lines.
+std::vector<std::string> errors_of(const std::string& text, std::string* summary = nullptr) {
+  try {
+    (void)resolve_text(text);
+  } catch (const imrl::runtime::user_errors& e) {
+    std::vector<std::string> lines;
+    for (const user_error& each : e.errors()) lines.emplace_back(each.what());
+    if (summary != nullptr) *summary = e.summary();
+    return lines;
+  } catch (const user_error& e) {
+    return {std::string("one error only: ") + e.what()};
+  }
+  return {"(no error)"};
+}
+
+} // namespace
+
+TEST(ManifestErrors, AMisspeltParameterAndAnOutOfRangeValueAreReportedTogether) {
+  const std::string text = edit(edit(valid_manifest, R"("alpha": 0.2)", R"("alpah": 0.2)"), R"("size": 7)",
+                                R"("size": 70)");
+  std::string summary;
+  const auto errors = errors_of(text, &summary);
+  EXPECT_EQ(errors, (std::vector<std::string>{
+                        "[imrl.manifest.range] manifest.json:3: /environment/params/size: 70 is outside [2, 50]",
+                        "[imrl.manifest.unknown_key] manifest.json:4: /learner/params/alpah: unknown parameter of "
+                        "test/q-learning-v1; did you mean 'alpha'?"}));
+  EXPECT_EQ(summary, "manifest.json: 2 errors");
+}
+
+TEST(ManifestErrors, EveryPartIsCheckedAndABaseErrorIsReportedOnceForAllVariants) {
+  // Errors in the top-level keys, a signal, the steps, the evaluation and a variant's patch; the
+  // base's bad size would fail both variants too, and is reported once.
+  std::string text = edit(valid_manifest, R"("size": 7)", R"("size": 1)");
+  text = edit(text, R"("steps": 25000)", R"("steps": 0, "evaluation": {"every": 0, "policy": "greedy"})");
+  text = edit(text, R"("weight": 2)", R"("weight": "heavy")");
+  text = edit(text, R"("count": 3)", R"("count": 0)");
+  text = edit(text, R"({"alpha": 0.5})", R"({"alpha": 5})");
+  text = edit(text, R"("name": "gridworld-count")", R"("name": "", "colour": 1)");
+  std::string summary;
+  const auto errors = errors_of(text, &summary);
+  const std::vector<std::string> ids{"unknown_key", "type", "range", "range", "type", "range", "range", "choice",
+                                     "range"};
+  ASSERT_EQ(errors.size(), ids.size()) << ::testing::PrintToString(errors);
+  for (std::size_t i = 0; i < ids.size(); ++i)
+    EXPECT_TRUE(errors[i].starts_with("[imrl.manifest." + ids[i] + "]")) << i << ": " << errors[i];
+  EXPECT_NE(errors[0].find("/colour"), std::string::npos) << errors[0];
+  EXPECT_NE(errors[1].find("/name"), std::string::npos) << errors[1];
+  EXPECT_NE(errors[2].find("/seeds/count"), std::string::npos) << errors[2];
+  EXPECT_NE(errors[3].find("/environment/params/size"), std::string::npos) << errors[3];
+  EXPECT_NE(errors[4].find("/motivation/0/weight"), std::string::npos) << errors[4];
+  EXPECT_NE(errors[5].find("/steps"), std::string::npos) << errors[5];
+  EXPECT_NE(errors[6].find("/evaluation/every"), std::string::npos) << errors[6];
+  EXPECT_NE(errors[7].find("/evaluation/policy"), std::string::npos) << errors[7];
+  EXPECT_NE(errors[8].find("/variants/fast/learner/params/alpha"), std::string::npos) << errors[8];
+  for (const auto& e : errors) EXPECT_EQ(e.find("(in variant"), std::string::npos) << e;
+  EXPECT_EQ(summary, "manifest.json: 9 errors");
+}
+
+TEST(ManifestErrors, StopsAfterTwentyErrorsSayingSo) {
+  json doc = json::parse(valid_manifest);
+  for (int i = 0; i < 30; ++i) doc["learner"]["params"][std::string("unknown_") + (i < 10 ? "0" : "") + std::to_string(i)] = i;
+  std::string summary;
+  const auto errors = errors_of(doc.dump(2), &summary);
+  ASSERT_EQ(errors.size(), 20U);
+  EXPECT_NE(errors.front().find("/learner/params/unknown_00"), std::string::npos) << errors.front();
+  EXPECT_NE(errors.back().find("/learner/params/unknown_19"), std::string::npos) << errors.back();
+  EXPECT_EQ(summary, "manifest.json: stopped after the first 20 errors; fix these and check again for the rest");
+}
+
+TEST(ManifestErrors, OneErrorIsReportedAsBefore) {
+  const std::string text = edit(valid_manifest, R"("size": 7)", R"("size": 70)");
+  EXPECT_EQ(error_of(text), "[imrl.manifest.range] manifest.json:3: /environment/params/size: 70 is outside [2, 50]");
+}
+
+// --- the name ---------------------------------------------------------------------------------
+
+TEST(ManifestName, IsANameNotAPath) {
+  for (const std::string& name : {"../../etc", "a/b", "a\\\\b", "..", "x..y", ".hidden"}) {
+    const std::string error = error_of(edit(valid_manifest, R"("gridworld-count")", "\"" + name + "\""));
+    EXPECT_TRUE(error.starts_with("[imrl.manifest.name] manifest.json:2: /name: ")) << name << ": " << error;
+    EXPECT_NE(error.find("choose the run directory with \"output\" (or --out) instead"), std::string::npos) << error;
+  }
+  const std::string control = error_of(edit(valid_manifest, R"("gridworld-count")", R"("grid\u0007world")"));
+  EXPECT_NE(control.find("contains a control character"), std::string::npos) << control;
+  EXPECT_NE(error_of(edit(valid_manifest, R"("gridworld-count")", R"("../../etc")")).find("contains a path separator"),
+            std::string::npos);
+  EXPECT_NE(error_of(edit(valid_manifest, R"("gridworld-count")", R"(".hidden")")).find("contains a leading dot"),
+            std::string::npos);
+  // The output key stays free, and names such as these are fine.
+  const auto m = resolve_text(edit(valid_manifest, R"("name": "gridworld-count")",
+                                   R"("name": "grid.world_v-2 (draft)", "output": "../elsewhere/x")"));
+  EXPECT_EQ(m.name, "grid.world_v-2 (draft)");
+  EXPECT_EQ(m.output, (fs::current_path().parent_path() / "elsewhere" / "x").lexically_normal());
+}

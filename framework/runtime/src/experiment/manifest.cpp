@@ -96,7 +96,7 @@ public:
     try {
       plugin = resolver_.resolve(id);
     } catch (const user_error& e) {
-      throw user_error(e.id(), check.location(where) + message_of(e));
+      check.fail(e.id(), where, message_of(e));
     }
     plugins_.emplace(id, plugin);
     return plugin;
@@ -119,12 +119,14 @@ json complete_object(std::span<const param_spec> specs, const json& given, const
                      const manifest_checker& check, std::string_view unknown_what) {
   check.check_keys(given, where, names_of(specs), unknown_what);
   json complete = json::object();
+  bool ok = true;
   for (const auto& spec : specs) {
     // Defaults pass through the same check to be normalised ("1" for a real becomes 1.0); the
     // loader has already refused any default that does not fit its own type and range.
     const json value = given.contains(spec.name) ? given[spec.name] : json::parse(spec.default_json);
-    complete[spec.name] = check.checked_value(spec, value, where / spec.name);
+    ok &= check.part([&] { complete[spec.name] = check.checked_value(spec, value, where / spec.name); });
   }
+  if (!ok) check.abandon();
   return complete;
 }
 
@@ -161,38 +163,46 @@ component resolve_component(const json& value, const json_pointer& where, plugin
                            kind_name(kind)));
 
   const auto& descriptor = result.library->descriptor();
-  const json& given = value.contains("params") ? value["params"] : json::object();
-  if (!given.is_object())
-    check.fail("manifest.type", where / "params",
-               fmt::format("expected an object of parameters, found {}", describe_value(given)));
-  if (descriptor.params.empty() && !given.empty())
-    check.fail("manifest.unknown_key", where / "params" / given.begin().key(),
-               fmt::format("{} has no parameters", result.plugin));
-  result.params = complete_object(descriptor.params, given, where / "params", check,
-                                  fmt::format("unknown parameter of {}", result.plugin));
+  bool ok = check.part([&] {
+    const json& given = value.contains("params") ? value["params"] : json::object();
+    if (!given.is_object())
+      check.fail("manifest.type", where / "params",
+                 fmt::format("expected an object of parameters, found {}", describe_value(given)));
+    if (descriptor.params.empty() && !given.empty())
+      check.fail("manifest.unknown_key", where / "params" / given.begin().key(),
+                 fmt::format("{} has no parameters", result.plugin));
+    result.params = complete_object(descriptor.params, given, where / "params", check,
+                                    fmt::format("unknown parameter of {}", result.plugin));
+  });
 
   if (is_signal) {
-    if (value.contains("weight"))
-      result.weight = check.checked_value(weight_spec, value["weight"], where / "weight").get<double>();
-    if (value.contains("normalize")) {
+    ok &= check.part([&] {
+      if (value.contains("weight"))
+        result.weight = check.checked_value(weight_spec, value["weight"], where / "weight").get<double>();
+    });
+    ok &= check.part([&] {
+      if (!value.contains("normalize")) return;
       const std::string norm =
           check.checked_value(normalize_spec, value["normalize"], where / "normalize").get<std::string>();
       result.normalize = norm == "running_std" ? normalization::running_std
                          : norm == "min_max"   ? normalization::min_max
                                                : normalization::none;
-    }
-    const json& decay = value.contains("decay") ? value["decay"] : json::object();
-    if (!decay.is_object())
-      check.fail("manifest.type", where / "decay",
-                 fmt::format(R"(expected an object {{"schedule": "constant"|"exponential"|"inverse_sqrt", )"
-                             R"("time_scale": <steps>}}, found {})",
-                             describe_value(decay)));
-    const json schedule = complete_object(decay_specs, decay, where / "decay", check, "unknown key of decay");
-    result.decay.schedule = schedule["schedule"] == "exponential"    ? decay_schedule::kind::exponential
-                            : schedule["schedule"] == "inverse_sqrt" ? decay_schedule::kind::inverse_sqrt
-                                                                     : decay_schedule::kind::constant;
-    result.decay.time_scale = schedule["time_scale"].get<double>();
+    });
+    ok &= check.part([&] {
+      const json& decay = value.contains("decay") ? value["decay"] : json::object();
+      if (!decay.is_object())
+        check.fail("manifest.type", where / "decay",
+                   fmt::format(R"(expected an object {{"schedule": "constant"|"exponential"|"inverse_sqrt", )"
+                               R"("time_scale": <steps>}}, found {})",
+                               describe_value(decay)));
+      const json schedule = complete_object(decay_specs, decay, where / "decay", check, "unknown key of decay");
+      result.decay.schedule = schedule["schedule"] == "exponential"    ? decay_schedule::kind::exponential
+                              : schedule["schedule"] == "inverse_sqrt" ? decay_schedule::kind::inverse_sqrt
+                                                                       : decay_schedule::kind::constant;
+      result.decay.time_scale = schedule["time_scale"].get<double>();
+    });
   }
+  if (!ok) check.abandon();
   return result;
 }
 
@@ -244,35 +254,52 @@ experiment resolve_experiment(const json& doc, std::string variant, const manife
     return doc[key];
   };
 
-  e.environment = resolve_component(required("environment", R"(an object {"plugin": <id>, "params": {...}})"),
-                                    json_pointer("/environment"), plugin_kind::environment, check, plugins);
-  e.learner = resolve_component(required("learner", R"(an object {"plugin": <id>, "params": {...}})"),
-                                json_pointer("/learner"), plugin_kind::learner, check, plugins);
-  if (doc.contains("motivation")) {
+  // Each part is checked even when another failed; the capabilities, which need every component,
+  // only when none did.
+  bool ok = check.part([&] {
+    e.environment = resolve_component(required("environment", R"(an object {"plugin": <id>, "params": {...}})"),
+                                      json_pointer("/environment"), plugin_kind::environment, check, plugins);
+  });
+  ok &= check.part([&] {
+    e.learner = resolve_component(required("learner", R"(an object {"plugin": <id>, "params": {...}})"),
+                                  json_pointer("/learner"), plugin_kind::learner, check, plugins);
+  });
+  ok &= check.part([&] {
+    if (!doc.contains("motivation")) return;
     const auto& signals = doc["motivation"];
     if (!signals.is_array())
       check.fail("manifest.type", json_pointer("/motivation"),
                  fmt::format("expected an array of motivation signals, found {}", describe_value(signals)));
+    bool signals_ok = true;
     for (std::size_t i = 0; i < signals.size(); ++i)
-      e.motivation.push_back(
-          resolve_component(signals[i], json_pointer("/motivation") / i, plugin_kind::motivation, check, plugins));
-  }
-  e.steps =
-      check.checked_value(steps_spec, required("steps", "an integer >= 1"), json_pointer("/steps")).get<std::int64_t>();
+      signals_ok &= check.part([&] {
+        e.motivation.push_back(
+            resolve_component(signals[i], json_pointer("/motivation") / i, plugin_kind::motivation, check, plugins));
+      });
+    if (!signals_ok) check.abandon();
+  });
+  ok &= check.part([&] {
+    e.steps = check.checked_value(steps_spec, required("steps", "an integer >= 1"), json_pointer("/steps"))
+                  .get<std::int64_t>();
+  });
 
-  const json& given = doc.contains("evaluation") ? doc["evaluation"] : json::object();
-  if (!given.is_object())
-    check.fail("manifest.type", json_pointer("/evaluation"),
-               fmt::format("expected an object with enabled, every, horizon, policy and epsilon, found {}",
-                           describe_value(given)));
-  const json evaluation =
-      complete_object(evaluation_specs, given, json_pointer("/evaluation"), check, "unknown key of evaluation");
-  e.evaluation.enabled = evaluation["enabled"].get<bool>();
-  e.evaluation.every = evaluation["every"].get<std::int64_t>();
-  e.evaluation.horizon = evaluation["horizon"].get<std::int64_t>();
-  e.evaluation.policy = evaluation["policy"] == "skill" ? policy_request::kind::skill : policy_request::kind::behavior;
-  e.evaluation.epsilon = evaluation["epsilon"].get<double>();
+  ok &= check.part([&] {
+    const json& given = doc.contains("evaluation") ? doc["evaluation"] : json::object();
+    if (!given.is_object())
+      check.fail("manifest.type", json_pointer("/evaluation"),
+                 fmt::format("expected an object with enabled, every, horizon, policy and epsilon, found {}",
+                             describe_value(given)));
+    const json evaluation =
+        complete_object(evaluation_specs, given, json_pointer("/evaluation"), check, "unknown key of evaluation");
+    e.evaluation.enabled = evaluation["enabled"].get<bool>();
+    e.evaluation.every = evaluation["every"].get<std::int64_t>();
+    e.evaluation.horizon = evaluation["horizon"].get<std::int64_t>();
+    e.evaluation.policy =
+        evaluation["policy"] == "skill" ? policy_request::kind::skill : policy_request::kind::behavior;
+    e.evaluation.epsilon = evaluation["epsilon"].get<double>();
+  });
 
+  if (!ok) check.abandon();
   check_capabilities(e, check);
   return e;
 }
@@ -349,15 +376,22 @@ json resolve_seeds(const json& doc, manifest& m, const manifest_checker& check) 
   if (!list.is_array() || list.empty())
     check.fail("manifest.type", where / "list",
                fmt::format("expected a non-empty array of seed indices, found {}", describe_value(list)));
+  std::vector<std::size_t> positions; // of each of m.seeds in the list
+  bool ok = true;
   for (std::size_t i = 0; i < list.size(); ++i) {
-    const auto index = seed_index(list[i], where / "list" / i, check);
-    const auto earlier = std::find(m.seeds.begin(), m.seeds.end(), index);
-    if (earlier != m.seeds.end())
-      check.fail("manifest.duplicate", where / "list" / i,
-                 fmt::format("seed index {} appears twice (also at {})", index,
-                             (where / "list" / static_cast<std::size_t>(earlier - m.seeds.begin())).to_string()));
-    m.seeds.push_back(index);
+    ok &= check.part([&] {
+      const auto index = seed_index(list[i], where / "list" / i, check);
+      const auto earlier = std::find(m.seeds.begin(), m.seeds.end(), index);
+      if (earlier != m.seeds.end())
+        check.fail("manifest.duplicate", where / "list" / i,
+                   fmt::format("seed index {} appears twice (also at {})", index,
+                               (where / "list" / positions[static_cast<std::size_t>(earlier - m.seeds.begin())])
+                                   .to_string()));
+      m.seeds.push_back(index);
+      positions.push_back(i);
+    });
   }
+  if (!ok) check.abandon();
   complete["list"] = m.seeds;
   return complete;
 }
@@ -370,28 +404,22 @@ bool valid_variant_name(std::string_view name) {
   });
 }
 
-/// Checks the shape of `variants`: names, and that each patch is an object changing only
-/// experiment keys.
-void check_variants(const json& variants, const manifest_checker& check) {
-  const json_pointer where("/variants");
-  if (!variants.is_object())
-    check.fail(
-        "manifest.type", where,
-        fmt::format("expected an object mapping variant names to merge patches, found {}", describe_value(variants)));
-  const std::vector<std::string> changeable(experiment_keys.begin(), experiment_keys.end());
-  for (const auto& [name, patch] : variants.items()) {
-    const auto at = where / name;
-    if (name == "base") check.fail("manifest.variant", at, "'base' names the base manifest and cannot name a variant");
-    if (!valid_variant_name(name))
-      check.fail("manifest.variant", at,
-                 fmt::format("a variant name uses letters, digits, '_', '.' and '-' (and is not . or ..), found \"{}\"",
-                             name));
-    if (!patch.is_object())
-      check.fail("manifest.type", at,
-                 fmt::format("expected a merge patch over the base (an object), found {}", describe_value(patch)));
-    for (const auto& item : patch.items()) {
-      const auto& key = item.key();
-      if (std::find(changeable.begin(), changeable.end(), key) != changeable.end()) continue;
+/// One variant's name and patch: see check_variants.
+void check_variant(const std::string& name, const json& patch, const json_pointer& at,
+                   const std::vector<std::string>& changeable, const manifest_checker& check) {
+  if (name == "base") check.fail("manifest.variant", at, "'base' names the base manifest and cannot name a variant");
+  if (!valid_variant_name(name))
+    check.fail("manifest.variant", at,
+               fmt::format("a variant name uses letters, digits, '_', '.' and '-' (and is not . or ..), found \"{}\"",
+                           name));
+  if (!patch.is_object())
+    check.fail("manifest.type", at,
+               fmt::format("expected a merge patch over the base (an object), found {}", describe_value(patch)));
+  bool ok = true;
+  for (const auto& item : patch.items()) {
+    const auto& key = item.key();
+    if (std::find(changeable.begin(), changeable.end(), key) != changeable.end()) continue;
+    ok &= check.part([&] {
       if (std::find(top_level_keys.begin(), top_level_keys.end(), key) != top_level_keys.end())
         check.fail("manifest.variant", at / key,
                    fmt::format("a variant cannot change {}, which applies to the whole manifest; a variant may "
@@ -401,8 +429,54 @@ void check_variants(const json& variants, const manifest_checker& check) {
       check.fail("manifest.unknown_key", at / key,
                  close ? fmt::format("unknown key of a variant; did you mean '{}'?", *close)
                        : fmt::format("unknown key of a variant; expected one of {}", fmt::join(experiment_keys, ", ")));
-    }
+    });
   }
+  if (!ok) check.abandon();
+}
+
+/// Checks the shape of `variants`: names, and that each patch is an object changing only
+/// experiment keys. Returns the variants that have that shape, each to be resolved.
+json check_variants(const json& variants, const manifest_checker& check) {
+  const json_pointer where("/variants");
+  if (!variants.is_object())
+    check.fail(
+        "manifest.type", where,
+        fmt::format("expected an object mapping variant names to merge patches, found {}", describe_value(variants)));
+  const std::vector<std::string> changeable(experiment_keys.begin(), experiment_keys.end());
+  json well_formed = json::object();
+  for (const auto& item : variants.items()) {
+    if (check.part([&] { check_variant(item.key(), item.value(), where / item.key(), changeable, check); }))
+      well_formed[item.key()] = item.value();
+  }
+  return well_formed;
+}
+
+/// The top-level `name`, which names the default run directory runs/<name>: a name, not a path.
+std::string resolve_name(const json& doc, const manifest_checker& check) {
+  const json_pointer where("/name");
+  if (!doc.contains("name"))
+    check.fail("manifest.missing_key", where, "required key is missing; expected a non-empty string");
+  const json& given = doc["name"];
+  if (!given.is_string() || given.get_ref<const std::string&>().empty())
+    check.fail("manifest.type", where, fmt::format("expected a non-empty string, found {}", describe_value(given)));
+  const std::string& name = given.get_ref<const std::string&>();
+  const char* broken = nullptr;
+  if (name.find_first_of("/\\") != std::string::npos) {
+    broken = "a path separator";
+  } else if (name.find("..") != std::string::npos) {
+    broken = "'..'";
+  } else if (name.front() == '.') {
+    broken = "a leading dot";
+  } else if (std::any_of(name.begin(), name.end(), [](char c) { return static_cast<unsigned char>(c) < 0x20 || c == 0x7f; })) {
+    broken = "a control character";
+  }
+  if (broken != nullptr)
+    check.fail("manifest.name", where,
+               fmt::format("{} contains {}: the name names the default run directory runs/<name>, so it may hold no "
+                           "path separator, '..', leading dot or control character; choose the run directory with "
+                           "\"output\" (or --out) instead",
+                           describe_value(given), broken));
+  return name;
 }
 
 /// The top-level string at `key`, or `fallback` when absent.
@@ -503,12 +577,10 @@ occupancy_settings resolve_occupancy(const json& doc, const manifest_checker& ch
 }
 
 /// The top-level `baseline`: a variant that runs ("base" for the base manifest), or "" when absent.
-std::string resolve_baseline(const json& doc, const manifest& m, const manifest_checker& check) {
+std::string resolve_baseline(const json& doc, const std::vector<std::string>& names, const manifest_checker& check) {
   if (!doc.contains("baseline")) return "";
   const json_pointer where("/baseline");
   const json& given = doc["baseline"];
-  std::vector<std::string> names;
-  for (const experiment& e : m.variants) names.push_back(e.variant);
   if (!given.is_string())
     check.fail("manifest.type", where,
                fmt::format("expected the name of a variant that runs, found {}", describe_value(given)));
@@ -627,66 +699,92 @@ void apply_override(json& doc, std::string_view assignment) {
 
 manifest resolve_manifest(const json& doc, const manifest_source& source, plugin_resolver& resolver) {
   const manifest_checker check(source);
-  if (!doc.is_object())
-    check.fail("manifest.type", json_pointer(),
-               fmt::format("expected the manifest to be an object, found {}", describe_value(doc)));
+  if (!doc.is_object()) {
+    check.part([&] {
+      check.fail("manifest.type", json_pointer(),
+                 fmt::format("expected the manifest to be an object, found {}", describe_value(doc)));
+    });
+    check.report();
+  }
   check.check_keys(doc, json_pointer(), top_level_keys, "unknown top-level key");
 
+  // Each top-level key is checked even when another failed, so that one pass reports every error
+  // (check.report() at the end); a part that needs another's result is skipped when it failed.
   manifest m;
   json resolved = json::object();
-  if (!doc.contains("name"))
-    check.fail("manifest.missing_key", json_pointer("/name"), "required key is missing; expected a non-empty string");
-  m.name = optional_string(doc, "name", "", true, check);
+  check.part([&] { m.name = resolve_name(doc, check); });
   resolved["name"] = m.name;
-  resolved["description"] = optional_string(doc, "description", "", false, check);
-  resolved["seeds"] = resolve_seeds(doc, m, check);
+  check.part([&] { resolved["description"] = optional_string(doc, "description", "", false, check); });
+  check.part([&] { resolved["seeds"] = resolve_seeds(doc, m, check); });
 
-  const std::string output = optional_string(doc, "output", "runs/" + m.name, true, check);
-  resolved["output"] = output;
-  // Relative to the current directory, as anyone typing a path on a command line expects.
-  m.output = fs::absolute(output).lexically_normal();
+  check.part([&] {
+    const std::string output = optional_string(doc, "output", "runs/" + m.name, true, check);
+    resolved["output"] = output;
+    // Relative to the current directory, as anyone typing a path on a command line expects.
+    m.output = fs::absolute(output).lexically_normal();
+  });
 
-  resolved["plugin_path"] = doc.contains("plugin_path") ? doc["plugin_path"] : json::array();
-  m.plugin_path = resolve_plugin_path(resolved["plugin_path"], source, check);
+  const bool found_plugins = check.part([&] {
+    resolved["plugin_path"] = doc.contains("plugin_path") ? doc["plugin_path"] : json::array();
+    m.plugin_path = resolve_plugin_path(resolved["plugin_path"], source, check);
+  });
 
   bool run_base = true;
-  if (doc.contains("run_base")) {
-    if (!doc["run_base"].is_boolean())
-      check.fail("manifest.type", json_pointer("/run_base"),
-                 fmt::format("expected true or false, found {}", describe_value(doc["run_base"])));
-    run_base = doc["run_base"].get<bool>();
-  }
+  check.part([&] {
+    if (doc.contains("run_base")) {
+      if (!doc["run_base"].is_boolean())
+        check.fail("manifest.type", json_pointer("/run_base"),
+                   fmt::format("expected true or false, found {}", describe_value(doc["run_base"])));
+      run_base = doc["run_base"].get<bool>();
+    }
+  });
   resolved["run_base"] = run_base;
 
-  const json variants = doc.contains("variants") ? doc["variants"] : json::object();
-  check_variants(variants, check);
-  if (!run_base && variants.empty())
-    check.fail("manifest.nothing_to_run", json_pointer("/run_base"),
-               "run_base is false and there are no variants, so nothing would run");
-  resolved["variants"] = variants;
+  json variants = json::object();
+  check.part([&] {
+    const json given = doc.contains("variants") ? doc["variants"] : json::object();
+    variants = check_variants(given, check);
+    if (!run_base && given.is_object() && given.empty())
+      check.fail("manifest.nothing_to_run", json_pointer("/run_base"),
+                 "run_base is false and there are no variants, so nothing would run");
+    resolved["variants"] = given;
+  });
 
-  if (!m.plugin_path.empty()) resolver.append_search_path(m.plugin_path);
+  if (found_plugins && !m.plugin_path.empty()) resolver.append_search_path(m.plugin_path);
   plugin_cache plugins(resolver);
 
   // The base is a complete experiment even when it does not run: variants patch it, and the
   // resolved manifest must be able to repeat any run.
-  auto base = resolve_experiment(doc, "base", check, plugins);
-  resolved.update(experiment_json(base));
-  if (run_base) m.variants.push_back(std::move(base));
+  std::vector<std::string> runnable;
+  if (run_base) runnable.emplace_back("base");
+  check.part([&] {
+    auto base = resolve_experiment(doc, "base", check, plugins);
+    resolved.update(experiment_json(base));
+    if (run_base) m.variants.push_back(std::move(base));
+  });
 
   json base_doc = doc;
   base_doc.erase("variants");
-  for (const auto& [name, patch] : variants.items()) {
-    json merged = base_doc;
-    merged.merge_patch(patch);
-    m.variants.push_back(resolve_experiment(merged, name, check.for_variant(name, patch), plugins));
+  for (const auto& item : variants.items()) {
+    runnable.push_back(item.key());
+    check.part([&] {
+      json merged = base_doc;
+      merged.merge_patch(item.value());
+      m.variants.push_back(
+          resolve_experiment(merged, item.key(), check.for_variant(item.key(), item.value()), plugins));
+    });
   }
 
-  const occupancy_settings occupancy = resolve_occupancy(doc, check);
-  for (experiment& e : m.variants) e.occupancy = occupancy;
-  resolved["occupancy"] = {{"features", occupancy.features}, {"from", occupancy.from}};
-  m.baseline = resolve_baseline(doc, m, check);
-  resolved["baseline"] = m.baseline;
+  check.part([&] {
+    const occupancy_settings occupancy = resolve_occupancy(doc, check);
+    for (experiment& e : m.variants) e.occupancy = occupancy;
+    resolved["occupancy"] = {{"features", occupancy.features}, {"from", occupancy.from}};
+  });
+  check.part([&] {
+    m.baseline = resolve_baseline(doc, runnable, check);
+    resolved["baseline"] = m.baseline;
+  });
+  check.report();
   m.resolved = std::move(resolved);
   return m;
 }

@@ -126,7 +126,35 @@ std::string manifest_checker::location(const json_pointer& where) const {
 }
 
 void manifest_checker::fail(const std::string& id, const json_pointer& where, std::string_view message) const {
-  throw user_error(id, location(where) + std::string(message));
+  const std::string place = location(where);
+  const bool from_base = patch_ == nullptr || !patch_->contains(where);
+  // The place as the base reports it: a variant's note dropped.
+  const std::string base_place = patch_ == nullptr || !from_base ? place : manifest_checker(*source_).location(where);
+  const bool reported = from_base && std::any_of(errors_->begin(), errors_->end(), [&](const error& e) {
+                          return e.id == id && e.place == base_place && e.detail == message;
+                        });
+  if (!reported) errors_->push_back({id, base_place, place + std::string(message), std::string(message)});
+  if (errors_->size() > max_reported) {
+    errors_->pop_back();
+    report_all(true);
+  }
+  throw abandoned_part{};
+}
+
+void manifest_checker::report() const {
+  if (errors_->empty()) return;
+  if (errors_->size() == 1) throw user_error(errors_->front().id, errors_->front().message);
+  report_all(false);
+}
+
+void manifest_checker::report_all(bool stopped_early) const {
+  std::vector<user_error> all;
+  for (const error& e : *errors_) all.emplace_back(e.id, e.message);
+  throw user_errors(std::move(all), stopped_early
+                                        ? fmt::format("{}: stopped after the first {} errors; fix these and check "
+                                                      "again for the rest",
+                                                      source_->name, max_reported)
+                                        : fmt::format("{}: {} errors", source_->name, errors_->size()));
 }
 
 void manifest_checker::check_keys(const json& object, const json_pointer& where, std::span<const std::string> known,
@@ -136,7 +164,8 @@ void manifest_checker::check_keys(const json& object, const json_pointer& where,
     if (std::find(known.begin(), known.end(), item.key()) != known.end()) continue;
     auto suffix = suggestion_suffix(item.key(), candidates);
     if (suffix.empty()) suffix = fmt::format("; expected one of {}", fmt::join(known, ", "));
-    fail("manifest.unknown_key", where / item.key(), std::string(what) + suffix);
+    // Each unknown key is an error of its own, and the known keys are still checked.
+    part([&] { fail("manifest.unknown_key", where / item.key(), std::string(what) + suffix); });
   }
 }
 

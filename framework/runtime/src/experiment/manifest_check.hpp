@@ -6,9 +6,12 @@
 
 #include <nlohmann/json.hpp>
 
+#include <cstddef>
+#include <memory>
 #include <span>
 #include <string>
 #include <string_view>
+#include <vector>
 
 namespace imrl::runtime {
 
@@ -16,6 +19,12 @@ namespace imrl::runtime {
 [[nodiscard]] std::string describe_value(const nlohmann::json& value);
 
 /// Reports manifest errors naming the file, the line and the JSON pointer of the bad value.
+///
+/// Every error of a manifest is reported in one pass. fail() records the error and abandons the
+/// part being checked; the resolution goes on with the next independent part (each top-level key,
+/// component, parameter, variant), each run through part(); report() then throws them all. A
+/// check written anywhere inside a part gets this by calling fail(). After max_reported errors,
+/// fail() stops the pass at once.
 ///
 /// A variant is checked as the base merged with its patch. A value the patch holds is reported
 /// where the patch has it (/variants/<name>/...); any other comes from the base and is reported
@@ -25,8 +34,12 @@ public:
   using json = nlohmann::json;
   using json_pointer = json::json_pointer;
 
+  /// Errors one pass reports at most; past this many it stops.
+  static constexpr std::size_t max_reported = 20;
+
   /// `source` must outlive the checker.
-  explicit manifest_checker(const manifest_source& source) : source_(&source) {}
+  explicit manifest_checker(const manifest_source& source)
+      : source_(&source), errors_(std::make_shared<std::vector<error>>()) {}
 
   /// A checker for the merged document of variant `name`; `patch` must outlive it.
   [[nodiscard]] manifest_checker for_variant(std::string name, const json& patch) const;
@@ -35,10 +48,34 @@ public:
   /// nearest enclosing value that the text holds; no line when the text holds none).
   [[nodiscard]] std::string location(const json_pointer& where) const;
 
-  /// Throws user_error `id` with location(where) followed by `message`.
+  /// Records error `id` with location(where) followed by `message`, and abandons the current
+  /// part (or, past max_reported errors, the whole pass: it throws them as user_errors). A base
+  /// value that a variant rejects as the base does is recorded once, for the base.
   [[noreturn]] void fail(const std::string& id, const json_pointer& where, std::string_view message) const;
 
-  /// Refuses the first key of `object` that is not in `known` (manifest.unknown_key): the message
+  /// Runs `check_part`; returns false when it failed (its error recorded), so that the caller can
+  /// go on with the next independent part.
+  template <class F> bool part(F&& check_part) const {
+    try {
+      check_part();
+      return true;
+    } catch (const abandoned_part&) {
+      return false;
+    }
+  }
+
+  /// Leaves the current part without recording anything: for a part that goes on past some
+  /// failed sub-parts (their errors recorded already) to check the rest, and then gives up.
+  [[noreturn]] void abandon() const { throw abandoned_part{}; }
+
+  /// Errors recorded so far, by this checker and every checker made from it.
+  [[nodiscard]] std::size_t error_count() const noexcept { return errors_->size(); }
+
+  /// Throws the errors recorded, if any: one as a user_error, several as user_errors.
+  void report() const;
+
+  /// Records each key of `object` that is not in `known` (manifest.unknown_key), and returns: the
+  /// known keys are worth checking still. The message
   /// is `what` followed by "did you mean" for a near miss, else by the known keys.
   void check_keys(const json& object, const json_pointer& where, std::span<const std::string> known,
                   std::string_view what) const;
@@ -49,7 +86,20 @@ public:
   [[nodiscard]] json checked_value(const param_spec& spec, const json& value, const json_pointer& where) const;
 
 private:
+  struct error {
+    std::string id;
+    std::string place;   ///< "file:line: pointer: " without a variant's note
+    std::string message; ///< the whole message, location included
+    std::string detail;  ///< what follows the location
+  };
+  /// Thrown by fail() to leave a part; part() catches it.
+  struct abandoned_part {};
+
+  /// Throws every error recorded as user_errors.
+  [[noreturn]] void report_all(bool stopped_early) const;
+
   const manifest_source* source_;
+  std::shared_ptr<std::vector<error>> errors_;
   std::string variant_;
   const json* patch_ = nullptr;
 };

@@ -5,6 +5,7 @@
 #include "run_record.hpp"
 
 #include <fmt/format.h>
+#include <zlib.h>
 
 #include <bit>
 #include <cstring>
@@ -25,6 +26,12 @@ using json = nlohmann::json;
 constexpr std::uint32_t record_format = 2;
 constexpr std::string_view record_magic = "imrl-run";
 constexpr std::uint32_t sweep_format = 1;
+// A saved record is packed: this magic, the record's size (8 bytes) and the record compressed
+// with zlib. A record is mostly doubles and counters that repeat: packed, it takes a fraction of
+// the disk, for a few milliseconds of a run that took hundreds.
+constexpr std::string_view packed_magic = "imrl-rz1";
+// zlib's fastest level: most of the saving of the default level at a fraction of its time.
+constexpr int packing_level = Z_BEST_SPEED;
 
 /// FNV-1a, 64 bits: enough to tell a damaged record from a whole one.
 std::uint64_t checksum(std::string_view bytes) {
@@ -302,7 +309,51 @@ std::string encode_run(const run_result& r, std::string_view variant) {
   return buffer;
 }
 
+namespace {
+
+/// `record` packed (see pack_record) at the start of `buffer`, which grows to hold it and is never
+/// shrunk, as in record_writer.
+std::string_view pack_record_into(std::string& buffer, std::string_view record) {
+  const uLong bound = compressBound(static_cast<uLong>(record.size()));
+  const std::size_t header = packed_magic.size() + sizeof(std::uint64_t);
+  if (buffer.size() < header + bound) buffer.resize(header + bound);
+  std::memcpy(buffer.data(), packed_magic.data(), packed_magic.size());
+  const std::uint64_t size = record.size();
+  std::memcpy(buffer.data() + packed_magic.size(), &size, sizeof size);
+  uLongf packed = bound;
+  if (compress2(reinterpret_cast<Bytef*>(buffer.data() + header), &packed,
+                reinterpret_cast<const Bytef*>(record.data()), static_cast<uLong>(record.size()), packing_level) != Z_OK)
+    throw std::runtime_error("zlib could not compress a run record");
+  return {buffer.data(), header + packed};
+}
+
+} // namespace
+
+std::string pack_record(std::string_view record) {
+  std::string buffer;
+  const std::size_t size = pack_record_into(buffer, record).size();
+  buffer.resize(size);
+  return buffer;
+}
+
 run_result decode_run(std::string_view bytes, std::string_view variant, std::uint64_t seed) {
+  if (bytes.starts_with(packed_magic)) {
+    const std::size_t header = packed_magic.size() + sizeof(std::uint64_t);
+    if (bytes.size() < header) throw std::runtime_error("it ends early");
+    std::uint64_t size = 0;
+    std::memcpy(&size, bytes.data() + packed_magic.size(), sizeof size);
+    // zlib expands at most about 1032 times; a larger claim is damage, and is never allocated.
+    constexpr std::uint64_t max_expansion = 1032;
+    if (size / max_expansion > bytes.size()) throw std::runtime_error("its packed size is damaged");
+    std::string record(size, '\0');
+    uLongf unpacked = static_cast<uLongf>(size);
+    if (uncompress(reinterpret_cast<Bytef*>(record.data()), &unpacked,
+                   reinterpret_cast<const Bytef*>(bytes.data() + header), static_cast<uLong>(bytes.size() - header)) !=
+            Z_OK ||
+        unpacked != size)
+      throw std::runtime_error("its packed contents are damaged");
+    return decode_run(record, variant, seed);
+  }
   if (bytes.size() < sizeof(std::uint64_t)) throw std::runtime_error("it is too short to be a record");
   const std::string_view body = bytes.substr(0, bytes.size() - sizeof(std::uint64_t));
   std::uint64_t sum = 0;
@@ -475,10 +526,10 @@ std::optional<run_result> run_store::load(const manifest& m, std::size_t variant
 }
 
 void run_store::save(const manifest& m, const run_result& r) const {
-  // One buffer per thread, as long as the longest record it has written.
-  thread_local std::string buffer;
+  // Buffers per thread, as long as the longest record they have held.
+  thread_local std::string buffer, packed;
   write_file_atomically(record_path(m, r.variant_index, r.seed),
-                        encode_run_into(buffer, r, m.variants.at(r.variant_index).variant));
+                        pack_record_into(packed, encode_run_into(buffer, r, m.variants.at(r.variant_index).variant)));
 }
 
 } // namespace imrl::runtime

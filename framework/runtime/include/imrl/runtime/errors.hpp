@@ -5,6 +5,8 @@
 #include <stdexcept>
 #include <string>
 #include <string_view>
+#include <utility>
+#include <vector>
 
 namespace imrl::runtime {
 
@@ -37,6 +39,28 @@ public:
 
 private:
   std::string id_;
+};
+
+/// Several errors found in one pass (every problem of a manifest): id() and the first line of
+/// what() are the first error's; errors() holds each, to be reported one per line.
+class user_errors : public user_error {
+public:
+  /// `errors`: at least two; `summary`: the closing line, e.g. "3 errors in exp.json".
+  user_errors(std::vector<user_error> errors, std::string summary)
+      : user_error(errors.front().id(), joined(errors, summary)), errors_(std::move(errors)),
+        summary_(std::move(summary)) {}
+  [[nodiscard]] const std::vector<user_error>& errors() const noexcept { return errors_; }
+  [[nodiscard]] const std::string& summary() const noexcept { return summary_; }
+
+private:
+  static std::string joined(const std::vector<user_error>& errors, const std::string& summary) {
+    // user_error puts the first id in front; each other line carries its own.
+    std::string text = std::string(errors.front().what()).substr(errors.front().id().size() + 8);
+    for (std::size_t i = 1; i < errors.size(); ++i) text += std::string("\n") + errors[i].what();
+    return text + "\n" + summary;
+  }
+  std::vector<user_error> errors_;
+  std::string summary_;
 };
 
 } // namespace imrl::runtime
