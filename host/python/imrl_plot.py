@@ -17,8 +17,11 @@ figures, which say "no data".
 """
 
 import argparse
+import contextlib
+import io
 import json
 import math
+import multiprocessing
 import os
 import re
 import sys
@@ -283,16 +286,17 @@ def occurrences(rows):
     occurrences in the order of the file."""
     if not len(rows):
         return {}
-    events = rows["event"].astype(str).to_numpy()
-    seeds = rows["seed"].astype(str).to_numpy()
+    events, seeds = rows["event"].cat, rows["seed"].cat
+    keys = events.codes.to_numpy().astype(np.int64) * len(seeds.categories) + seeds.codes.to_numpy()
     points = rows[["step", "reward"]].to_numpy(dtype=float)
-    keys = pd.MultiIndex.from_arrays([events, seeds])
-    codes, uniques = pd.factorize(keys)
     # A stable sort keeps each run's occurrences in the order of the file.
-    order = np.argsort(codes, kind="stable")
-    bounds = np.flatnonzero(np.diff(codes[order])) + 1
-    return {uniques[codes[group[0]]]: points[group]
-            for group in np.split(order, bounds)}
+    order = np.argsort(keys, kind="stable")
+    bounds = np.flatnonzero(np.diff(keys[order])) + 1
+    result = {}
+    for group in np.split(order, bounds):
+        event, seed = divmod(int(keys[group[0]]), len(seeds.categories))
+        result[(str(events.categories[event]), str(seeds.categories[seed]))] = points[group]
+    return result
 
 
 def draw_intrinsic(context, variant, seeds, last_step, stem, title_detail):
@@ -420,6 +424,41 @@ def draw_steps_to_event(context, variant, settings, stem):
     write_figure(fig, context["out"], stem)
 
 
+# Figures are drawn by this many processes at most: drawing is most of the scripts' time, and
+# each figure is drawn on its own.
+DRAWING_PROCESSES = 2
+# The figure jobs of draw_all, which the forked drawing processes inherit.
+_figure_jobs = []
+
+
+def run_figure_job(index):
+    """Runs figure job `index` of _figure_jobs; returns what it printed."""
+    function, arguments = _figure_jobs[index]
+    printed = io.StringIO()
+    with contextlib.redirect_stdout(printed):
+        function(*arguments)
+    return printed.getvalue()
+
+
+def draw_all(jobs):
+    """Runs each figure job (a function and its arguments) and prints what each printed, in the
+    order of `jobs`: on up to DRAWING_PROCESSES forked processes when the machine has the cores,
+    so that the figures take the time of the longest rather than of all."""
+    global _figure_jobs
+    workers = min(len(jobs), DRAWING_PROCESSES, len(os.sched_getaffinity(0)))
+    if workers <= 1:
+        for function, arguments in jobs:
+            function(*arguments)
+        return
+    _figure_jobs = jobs
+    try:
+        with multiprocessing.get_context("fork").Pool(workers) as pool:
+            for printed in pool.imap(run_figure_job, range(len(jobs)), chunksize=1):
+                sys.stdout.write(printed)
+    finally:
+        _figure_jobs = []
+
+
 def plot_run(run_dir, out_dir, bin_width):
     manifest = read_manifest(run_dir)
     evaluation = read_frame(os.path.join(run_dir, "evaluation.csv"), EVALUATION_COLUMNS,
@@ -451,6 +490,7 @@ def plot_run(run_dir, out_dir, bin_width):
     plt.rcParams["svg.hashsalt"] = "imrl"  # stable element ids, so reruns give identical SVGs
     plt.rcParams["svg.fonttype"] = "none"  # text stays text: searchable and editable
     seed_order = manifest_seeds(manifest)
+    jobs = []
     for variant in variants:
         suffix = f"-{file_safe(variant)}" if len(variants) > 1 else ""
         settings = variant_settings(manifest, variant)
@@ -463,12 +503,16 @@ def plot_run(run_dir, out_dir, bin_width):
         last_step = positive_number(settings.get("steps"), None) or \
             max(steps_seen, default=FIRST_STEPS)
         first_steps = min(FIRST_STEPS, last_step)
-        draw_intrinsic(context, variant, seeds, first_steps, f"fig2-intrinsic-first5000{suffix}",
-                       f"intrinsic reward of each salient event, first {first_steps:,.0f} steps")
-        draw_intrinsic(context, variant, seeds, last_step, f"fig2-intrinsic{suffix}",
-                       f"intrinsic reward of each salient event, whole run "
-                       f"({last_step:,.0f} steps)")
-        draw_steps_to_event(context, variant, settings, f"fig3-steps-to-event{suffix}")
+        jobs.append((draw_intrinsic, (context, variant, seeds, first_steps,
+                                      f"fig2-intrinsic-first5000{suffix}",
+                                      f"intrinsic reward of each salient event, first "
+                                      f"{first_steps:,.0f} steps")))
+        jobs.append((draw_intrinsic, (context, variant, seeds, last_step, f"fig2-intrinsic{suffix}",
+                                      f"intrinsic reward of each salient event, whole run "
+                                      f"({last_step:,.0f} steps)")))
+        jobs.append((draw_steps_to_event, (context, variant, settings,
+                                           f"fig3-steps-to-event{suffix}")))
+    draw_all(jobs)
 
 
 def main(argv=None):

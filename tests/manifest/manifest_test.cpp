@@ -896,7 +896,7 @@ TEST(ManifestErrors, OneErrorIsReportedAsBefore) {
 // --- the name ---------------------------------------------------------------------------------
 
 TEST(ManifestName, IsANameNotAPath) {
-  for (const std::string& name : {"../../etc", "a/b", "a\\\\b", "..", "x..y", ".hidden"}) {
+  for (const std::string name : {"../../etc", "a/b", "a\\\\b", "..", "x..y", ".hidden"}) {
     const std::string error = error_of(edit(valid_manifest, R"("gridworld-count")", "\"" + name + "\""));
     EXPECT_TRUE(error.starts_with("[imrl.manifest.name] manifest.json:2: /name: ")) << name << ": " << error;
     EXPECT_NE(error.find("choose the run directory with \"output\" (or --out) instead"), std::string::npos) << error;
@@ -909,7 +909,7 @@ TEST(ManifestName, IsANameNotAPath) {
             std::string::npos);
   // The output key stays free, and names such as these are fine.
   const auto m = resolve_text(edit(valid_manifest, R"("name": "gridworld-count")",
-                                   R"("name": "grid.world_v-2 (draft)", "output": "../elsewhere/x")"));
+                                   R"json("name": "grid.world_v-2 (draft)", "output": "../elsewhere/x")json"));
   EXPECT_EQ(m.name, "grid.world_v-2 (draft)");
   EXPECT_EQ(m.output, (fs::current_path().parent_path() / "elsewhere" / "x").lexically_normal());
 }
