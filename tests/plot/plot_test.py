@@ -293,6 +293,40 @@ class internals_test(unittest.TestCase):
         self.assertEqual(steps, [250.0, 500.0])
         numpy.testing.assert_allclose(quartiles, [[15, 20, 25], [55, 70, 85]])
 
+    def test_the_plotted_numbers_are_those_of_the_csv_files(self):
+        # The figures read the files with pandas and group them with numpy; the same numbers come
+        # out of reading them row by row with the csv module, bit for bit.
+        with tempfile.TemporaryDirectory() as temporary:
+            run_dir = os.path.join(temporary, "run")
+            make_run_dir(run_dir, ["base", "short"], {"count": 3, "root": 11}, [0, 1, 2])
+            with open(os.path.join(run_dir, "intrinsic.csv"), newline="", encoding="utf-8") as f:
+                rows = list(csv.DictReader(f))
+            for variant in ("base", "short"):
+                expected = {}
+                for row in rows:
+                    if row["variant"] == variant:
+                        expected.setdefault((row["event"], row["seed"]), []).append(
+                            (float(row["step"]), float(row["reward"])))
+                frame = self.plot.read_frame(os.path.join(run_dir, "intrinsic.csv"),
+                                             self.plot.INTRINSIC_COLUMNS, {"step", "reward"})
+                grouped = self.plot.occurrences(frame[frame["variant"] == variant])
+                self.assertEqual(sorted(grouped), sorted(expected))
+                for key, points in grouped.items():
+                    self.assertEqual([tuple(point) for point in points.tolist()], expected[key])
+            with open(os.path.join(run_dir, "evaluation.csv"), newline="", encoding="utf-8") as f:
+                evaluation = [{name: (row[name] if name in ("variant", "event", "seed")
+                                      else float(row[name])) for name in row}
+                              for row in csv.DictReader(f)]
+            frame = self.plot.read_frame(os.path.join(run_dir, "evaluation.csv"),
+                                         self.plot.EVALUATION_COLUMNS,
+                                         {"step", "steps", "achieved"})
+            from_frame = self.plot.steps_to_event_quartiles(frame, 150)
+            from_rows = self.plot.steps_to_event_quartiles(evaluation, 150)
+            self.assertEqual(sorted(from_frame), sorted(from_rows))
+            for event, (steps, quartiles) in from_rows.items():
+                self.assertEqual(from_frame[event][0], steps)
+                self.assertEqual(from_frame[event][1].tolist(), quartiles.tolist())
+
     def test_steps_axis_ends_on_the_horizon(self):
         numpy.testing.assert_allclose(self.plot.horizon_locator(150).tick_values(0, 150),
                                       [0, 25, 50, 75, 100, 125, 150])
