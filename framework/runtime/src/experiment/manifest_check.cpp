@@ -99,7 +99,7 @@ std::string describe_value(const json& value) {
 }
 
 manifest_checker manifest_checker::for_variant(std::string name, const json& patch) const {
-  manifest_checker checker(*source_);
+  manifest_checker checker(*this);
   checker.variant_ = std::move(name);
   checker.patch_ = &patch;
   return checker;
@@ -126,6 +126,14 @@ std::string manifest_checker::location(const json_pointer& where) const {
 }
 
 void manifest_checker::fail(const std::string& id, const json_pointer& where, std::string_view message) const {
+  // A key missing where a misspelt one was found ("stpes" for "steps", "cout" in seeds) is that
+  // same slip, already reported with its "did you mean".
+  if (id == "manifest.missing_key" &&
+      std::any_of(errors_->begin(), errors_->end(), [&](const error& e) {
+        return e.id == "manifest.unknown_key" && !e.near_miss.empty() &&
+               (e.near_miss == where.to_string() || json_pointer(e.near_miss).parent_pointer() == where);
+      }))
+    throw abandoned_part{};
   const std::string place = location(where);
   const bool from_base = patch_ == nullptr || !patch_->contains(where);
   // The place as the base reports it: a variant's note dropped.
@@ -133,7 +141,7 @@ void manifest_checker::fail(const std::string& id, const json_pointer& where, st
   const bool reported = from_base && std::any_of(errors_->begin(), errors_->end(), [&](const error& e) {
                           return e.id == id && e.place == base_place && e.detail == message;
                         });
-  if (!reported) errors_->push_back({id, base_place, place + std::string(message), std::string(message)});
+  if (!reported) errors_->push_back({id, base_place, place + std::string(message), std::string(message), {}});
   if (errors_->size() > max_reported) {
     errors_->pop_back();
     report_all(true);
@@ -162,10 +170,14 @@ void manifest_checker::check_keys(const json& object, const json_pointer& where,
   const std::vector<std::string> candidates(known.begin(), known.end());
   for (const auto& item : object.items()) {
     if (std::find(known.begin(), known.end(), item.key()) != known.end()) continue;
-    auto suffix = suggestion_suffix(item.key(), candidates);
-    if (suffix.empty()) suffix = fmt::format("; expected one of {}", fmt::join(known, ", "));
+    const auto close = did_you_mean(item.key(), candidates);
+    const std::string suffix = close ? fmt::format("; did you mean '{}'?", *close)
+                                     : fmt::format("; expected one of {}", fmt::join(known, ", "));
     // Each unknown key is an error of its own, and the known keys are still checked.
+    const std::size_t before = errors_->size();
     part([&] { fail("manifest.unknown_key", where / item.key(), std::string(what) + suffix); });
+    if (close && !object.contains(*close) && errors_->size() > before)
+      errors_->back().near_miss = (where / *close).to_string();
   }
 }
 

@@ -91,6 +91,8 @@ private:
     std::string place;   ///< "file:line: pointer: " without a variant's note
     std::string message; ///< the whole message, location included
     std::string detail;  ///< what follows the location
+    /// For an unknown key with a near miss that the object lacks: the pointer of that key.
+    std::string near_miss;
   };
   /// Thrown by fail() to leave a part; part() catches it.
   struct abandoned_part {};
