@@ -169,6 +169,23 @@ class statistics_test(unittest.TestCase):
         self.assertEqual(self.iqm([1, 2, 9]), 4.0)
         self.assertEqual(self.iqm([7]), 7.0)
 
+    def test_iqm_and_its_interval_are_scipys_trim_mean_and_percentile_bootstrap(self):
+        # The script computes them with numpy, which spares importing scipy.stats (about half a
+        # second) and keeps comparison.json as it was; scipy gives the same numbers to rounding
+        # (trim_mean sums the kept values in another order, bootstrap takes its percentiles its
+        # own way).
+        import scipy.stats
+        for count in (4, 5, 7, 20):
+            values = numpy.random.default_rng(count).normal(size=count) * 1000
+            numpy.testing.assert_allclose(self.iqm(values), scipy.stats.trim_mean(values, 0.25),
+                                          rtol=1e-12)
+            ours = self.compare.iqm_interval(values, self.compare.random_stream(2021, "x"), 2000)
+            theirs = scipy.stats.bootstrap(
+                (values,), lambda x, axis=-1: self.compare.interquartile_mean(x),
+                n_resamples=2000, method="percentile", vectorized=True,
+                random_state=self.compare.random_stream(2021, "x")).confidence_interval
+            numpy.testing.assert_allclose(ours, [theirs.low, theirs.high], rtol=1e-12)
+
     def test_iqm_works_along_the_last_axis(self):
         numpy.testing.assert_array_equal(
             self.compare.interquartile_mean([[1, 2, 3, 4], [40, 10, 30, 20]]), [2.5, 25.0])
