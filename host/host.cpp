@@ -7,6 +7,7 @@
 #include <boost/dll/runtime_symbol_info.hpp>
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <cstdlib>
 
 namespace imrl::host {
@@ -45,7 +46,8 @@ void add_manifest_options(CLI::App& cmd, manifest_options& o) {
 runtime::manifest load_manifest(const manifest_options& o, registry::registry& reg) {
   const runtime::manifest_source source = runtime::read_manifest_file(o.file);
   nlohmann::json doc = runtime::parse_manifest(source);
-  for (const std::string& assignment : o.overrides) runtime::apply_override(doc, assignment);
+  for (const std::string& assignment : o.overrides)
+    runtime::apply_override(doc, assignment);
   if (o.seeds > 0) {
     const nlohmann::json root = doc.contains("seeds") && doc["seeds"].is_object() && doc["seeds"].contains("root")
                                     ? doc["seeds"]["root"]
@@ -68,6 +70,29 @@ int draw_figures(const fs::path& run_dir) {
     return exit_failed;
   }
   return exit_ok;
+}
+
+int write_results(const runtime::manifest& m, const std::vector<runtime::run_result>& results,
+                  const runtime::provenance_info& info, bool plot) {
+  runtime::write_run_directory(m.output, m, results, info);
+  int plotted = plot ? draw_figures(m.output) : exit_ok;
+  // With variants, their comparison over seeds follows the figures; without plotting, neither.
+  if (plotted == exit_ok && plot && m.variants.size() > 1) plotted = compare_variants(m.output, "");
+  const auto failed = static_cast<std::size_t>(
+      std::count_if(results.begin(), results.end(), [](const runtime::run_result& r) { return !r.ok && !r.missing; }));
+  const auto ok = static_cast<std::size_t>(
+      std::count_if(results.begin(), results.end(), [](const runtime::run_result& r) { return r.ok; }));
+  if (failed > 0) {
+    for (const auto& r : results) {
+      if (!r.ok && !r.missing)
+        fmt::print(stderr, "  {} seed {}: {}\n", m.variants[r.variant_index].variant, r.seed, r.error);
+    }
+    fmt::print(stderr, "imrl: {} of {} runs failed, {} ok; every finished run is written to {} (reasons in runs.csv)\n",
+               failed, results.size(), ok, m.output.string());
+    return exit_failed;
+  }
+  fmt::print("{}\n", m.output.string());
+  return plotted;
 }
 
 } // namespace imrl::host

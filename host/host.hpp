@@ -4,6 +4,8 @@
 
 #include <imrl/registry/registry.hpp>
 #include <imrl/runtime/manifest.hpp>
+#include <imrl/runtime/results.hpp>
+#include <imrl/runtime/runner.hpp>
 
 #include <CLI/CLI.hpp>
 
@@ -56,6 +58,17 @@ command_action add_plot_command(CLI::App& app);
 command_action add_compare_command(CLI::App& app);
 command_action add_check_command(CLI::App& app);
 command_action add_new_command(CLI::App& app);
+command_action add_gather_command(CLI::App& app);
+command_action add_status_command(CLI::App& app);
+command_action add_submit_command(CLI::App& app);
+
+/// What a sweep's finished runs give, written into m.output: the run directory's files (CSV,
+/// summary.json, manifest, provenance), then, when `plot`, the figures and, with variants, their
+/// comparison; then the failed runs are listed. `imrl run` ends with it and `imrl gather` is it,
+/// so that both write the same files. Runs marked missing (gather --partial) are neither ok nor
+/// failed. Returns the exit status.
+int write_results(const runtime::manifest& m, const std::vector<runtime::run_result>& results,
+                  const runtime::provenance_info& info, bool plot);
 
 /// Draws a run directory's figures with the plotting script. Returns an exit status.
 int draw_figures(const std::filesystem::path& run_dir);

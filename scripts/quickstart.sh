@@ -18,6 +18,8 @@ cd "$top"
 
 packages=(cmake ninja-build g++ git pkg-config libboost-dev libeigen3-dev libfmt-dev nlohmann-json3-dev
           libcli11-dev libgtest-dev python3 python3-matplotlib python3-numpy)
+# The cluster tests start a single-node Slurm of their own (tests/cluster/slurm.sh).
+[[ $job == test || $job == sanitize ]] && packages+=(slurmctld slurmd slurm-client munge)
 [[ $job == sanitize ]] && packages+=(clang-14 libclang-rt-14-dev)
 missing=()
 for p in "${packages[@]}"; do

@@ -1,6 +1,7 @@
 // imrl run: every variant x seed of a manifest, then the run directory and its figures.
 #include "host.hpp"
 
+#include <imrl/runtime/cluster.hpp>
 #include <imrl/runtime/results.hpp>
 #include <imrl/runtime/run_store.hpp>
 #include <imrl/runtime/runner.hpp>
@@ -16,6 +17,7 @@
 #include <condition_variable>
 #include <csignal>
 #include <cstdio>
+#include <cstdlib>
 #include <mutex>
 #include <optional>
 #include <thread>
@@ -101,6 +103,7 @@ struct run_options {
   bool isolate = false;
   double run_timeout = 0.0;
   bool no_plot = false;
+  std::string shard; ///< "K/N" or "auto"; empty: the whole sweep
 };
 
 // Set by the first SIGINT or SIGTERM; the sweep starts no run after it and abandons those in
@@ -138,27 +141,18 @@ private:
   struct sigaction old_term_ {};
 };
 
-/// `word` as a shell reads it back: as is when it is plain, else in single quotes.
-std::string shell_word(const std::string& word) {
-  const bool plain = !word.empty() && std::all_of(word.begin(), word.end(), [](char c) {
-    return std::isalnum(static_cast<unsigned char>(c)) != 0 || std::string_view("_-./:=,+@%").find(c) != std::string_view::npos;
-  });
-  if (plain) return word;
-  std::string quoted = "'";
-  for (char c : word) quoted += c == '\'' ? std::string("'\\''") : std::string(1, c);
-  return quoted + "'";
-}
-
 /// The command that finishes this sweep: the same manifest, options and run directory, with --resume.
 std::string resume_command(const run_options& o, const fs::path& dir) {
-  std::string command = "imrl run " + shell_word(o.manifest.file);
-  for (const std::string& assignment : o.manifest.overrides) command += " --set " + shell_word(assignment);
+  std::string command = "imrl run " + runtime::shell_word(o.manifest.file);
+  for (const std::string& assignment : o.manifest.overrides)
+    command += " --set " + runtime::shell_word(assignment);
   if (o.manifest.seeds > 0) command += fmt::format(" --seeds {}", o.manifest.seeds);
   if (o.jobs > 0) command += fmt::format(" --jobs {}", o.jobs);
   if (o.isolate) command += " --isolate";
   if (o.run_timeout > 0) command += fmt::format(" --run-timeout {}", o.run_timeout);
   if (o.no_plot) command += " --no-plot";
-  return command + " --out " + shell_word(dir.string()) + " --resume";
+  if (!o.shard.empty()) command += " --shard " + o.shard;
+  return command + " --out " + runtime::shell_word(dir.string()) + " --resume";
 }
 
 /// Refuses to write into a run directory that holds anything, unless asked to (--force), saying
@@ -178,28 +172,67 @@ void refuse_a_used_directory(const runtime::manifest& m, const run_options& o) {
                                         m.output.string()));
 }
 
+/// The end of a shard: its runs are saved, and the result files are the gathering's. A failed run
+/// is a result like any other (it fails again when run again), so it does not fail the shard: the
+/// task succeeds, and the gathering that waits for every task reports it.
+int shard_done(const runtime::manifest& m, const std::vector<runtime::run_result>& results, runtime::shard part) {
+  const auto failed = static_cast<std::size_t>(
+      std::count_if(results.begin(), results.end(), [](const runtime::run_result& r) { return !r.ok; }));
+  for (const auto& r : results) {
+    if (!r.ok) fmt::print(stderr, "  {} seed {}: {}\n", m.variants[r.variant_index].variant, r.seed, r.error);
+  }
+  fmt::print(stderr,
+             "imrl: shard {}/{} done: {} runs saved in {} ({} failed); once every shard is done, `imrl "
+             "gather {}` writes the results\n",
+             part.index, part.count, results.size(), m.output.string(), failed, runtime::shell_word(m.output.string()));
+  return exit_ok;
+}
+
+/// The store of a sweep, or of a shard of it, as the options ask.
+runtime::run_store open_store(const runtime::manifest& m, const run_options& o, runtime::shard part,
+                              const std::string& command_line, const std::string& now) {
+  if (!part.whole()) return runtime::run_store::join(m.output, m, part, command_line, now);
+  if (!o.resume && !o.force) refuse_a_used_directory(m, o);
+  return o.resume ? runtime::run_store::resume(m.output, m, now)
+                  : runtime::run_store::create(m.output, m, command_line, now);
+}
+
 int run(const run_options& o, const std::string& command_line) {
+  // A bad --shard is found before anything is loaded.
+  const runtime::shard part = o.shard.empty()
+                                  ? runtime::shard{}
+                                  : runtime::parse_shard(o.shard, [](const char* name) { return std::getenv(name); });
   registry::registry reg = make_registry();
   const runtime::manifest m = load_manifest(o.manifest, reg);
   const std::string now = runtime::utc_timestamp();
-  if (!o.resume && !o.force) refuse_a_used_directory(m, o);
-  const runtime::run_store store = o.resume ? runtime::run_store::resume(m.output, m, now)
-                                            : runtime::run_store::create(m.output, m, command_line, now);
+  const runtime::run_store store = open_store(m, o, part, command_line, now);
 
-  const std::size_t total_runs = m.variants.size() * m.seeds.size();
+  std::size_t total_runs = 0;
   std::int64_t steps_to_do = 0;
   std::size_t saved = 0;
   for (std::size_t v = 0; v < m.variants.size(); ++v) {
-    for (const std::uint64_t seed : m.seeds) {
-      if (store.holds(m, v, seed)) {
+    for (std::size_t s = 0; s < m.seeds.size(); ++s) {
+      if (!part.holds(v * m.seeds.size() + s)) continue;
+      ++total_runs;
+      if (store.holds(m, v, m.seeds[s])) {
         ++saved;
       } else {
         steps_to_do += m.variants[v].steps;
       }
     }
   }
-  fmt::print(stderr, "imrl: {}: {} variant(s) x {} seed(s) = {} runs -> {}\n", m.name, m.variants.size(),
-             m.seeds.size(), total_runs, m.output.string());
+  if (!part.whole()) {
+    if (saved > 0 && !o.resume)
+      throw runtime::user_error(
+          "shard.runs_saved",
+          fmt::format("shard {}/{}: {} of its {} runs are saved in {} already; pass --resume to run only the others",
+                      part.index, part.count, saved, total_runs, m.output.string()));
+    fmt::print(stderr, "imrl: {}: shard {}/{}: {} of {} runs -> {}\n", m.name, part.index, part.count, total_runs,
+               m.variants.size() * m.seeds.size(), m.output.string());
+  } else {
+    fmt::print(stderr, "imrl: {}: {} variant(s) x {} seed(s) = {} runs -> {}\n", m.name, m.variants.size(),
+               m.seeds.size(), total_runs, m.output.string());
+  }
   if (o.resume) fmt::print(stderr, "imrl: resuming: {} of {} runs are saved already\n", saved, total_runs);
 
   std::vector<runtime::run_result> results;
@@ -212,6 +245,7 @@ int run(const run_options& o, const std::string& command_line) {
     options.run_timeout = o.run_timeout;
     options.stop = &stop_requested;
     options.store = &store;
+    options.part = part;
     options.on_run_done = [&](const runtime::run_result& r, std::size_t done, std::size_t) {
       progress.run_done(r, m.variants[r.variant_index].variant, done);
     };
@@ -226,24 +260,11 @@ int run(const run_options& o, const std::string& command_line) {
                unfinished, resume_command(o, m.output));
     return 128 + (stop_signal != 0 ? static_cast<int>(stop_signal) : SIGINT);
   }
-  runtime::write_run_directory(
-      m.output, m, results,
-      {IMRL_VERSION_STRING, git_commit(), host_compiler(), store.command(), store.started_at(), store.resumed_at()});
-  int plotted = o.no_plot ? exit_ok : draw_figures(m.output);
-  // With variants, their comparison over seeds follows the figures; --no-plot skips both.
-  if (plotted == exit_ok && !o.no_plot && m.variants.size() > 1) plotted = compare_variants(m.output, "");
-  const auto failed = static_cast<std::size_t>(
-      std::count_if(results.begin(), results.end(), [](const runtime::run_result& r) { return !r.ok; }));
-  if (failed > 0) {
-    for (const auto& r : results) {
-      if (!r.ok) fmt::print(stderr, "  {} seed {}: {}\n", m.variants[r.variant_index].variant, r.seed, r.error);
-    }
-    fmt::print(stderr, "imrl: {} of {} runs failed, {} ok; every finished run is written to {} (reasons in runs.csv)\n",
-               failed, results.size(), results.size() - failed, m.output.string());
-    return exit_failed;
-  }
-  fmt::print("{}\n", m.output.string());
-  return plotted;
+  if (!part.whole()) return shard_done(m, results, part);
+  return write_results(
+      m, results,
+      {IMRL_VERSION_STRING, git_commit(), host_compiler(), store.command(), store.started_at(), store.resumed_at()},
+      !o.no_plot);
 }
 
 } // namespace
@@ -255,7 +276,8 @@ command_action add_run_command(CLI::App& app, const std::string& command_line) {
   cmd->add_option("--jobs,-j", o->jobs,
                   "Runs at a time, as threads or, with --isolate, processes (default: one per core); results do "
                   "not depend on it");
-  CLI::Option* force = cmd->add_flag("--force", o->force, "Start over in a non-empty run directory, replacing its results");
+  CLI::Option* force =
+      cmd->add_flag("--force", o->force, "Start over in a non-empty run directory, replacing its results");
   cmd->add_flag("--resume", o->resume,
                 "Finish an interrupted sweep in its run directory: only the runs not saved there run")
       ->excludes(force);
@@ -264,6 +286,10 @@ command_action add_run_command(CLI::App& app, const std::string& command_line) {
   cmd->add_option("--run-timeout", o->run_timeout,
                   "Fail a run that takes longer than SECONDS (checked every few thousand steps unless --isolate)")
       ->check(CLI::PositiveNumber);
+  cmd->add_option("--shard", o->shard,
+                  "Run only shard K of N of the sweep (K/N, 0 <= K < N; auto: from Slurm's array or srun task) "
+                  "into a run directory that other shards share; `imrl gather` writes the results")
+      ->excludes(force);
   cmd->add_flag("--no-plot", o->no_plot,
                 "Do not draw the figures nor compare the variants (imrl plot and imrl compare can, later)");
   return [cmd, o, command_line]() -> int { return *cmd ? run(*o, command_line) : -1; };

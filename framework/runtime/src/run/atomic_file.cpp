@@ -93,6 +93,36 @@ bool write_unnamed(const fs::path& file, const producer& contents) {
 
 } // namespace
 
+bool create_file_atomically(const fs::path& file, std::string_view contents) {
+  const producer produce = [contents](const content_sink& sink) { sink(contents); };
+  {
+    const descriptor fd(::open(folder_of(file).c_str(), O_TMPFILE | O_WRONLY | O_CLOEXEC, 0666));
+    if (fd.valid()) {
+      if (!write_and_sync(fd.get(), produce)) write_failed(file, errno);
+      const std::string self = fmt::format("/proc/self/fd/{}", fd.get());
+      if (::linkat(AT_FDCWD, self.c_str(), AT_FDCWD, file.c_str(), AT_SYMLINK_FOLLOW) == 0) return true;
+      if (errno == EEXIST) return false;
+    }
+  }
+  // Without unnamed files: a complete hidden file, hard-linked under the name (link(2), unlike
+  // rename(2), never replaces what is there), then unnamed again.
+  const fs::path temporary = hidden_temporary(file);
+  {
+    const descriptor fd(::open(temporary.c_str(), O_CREAT | O_EXCL | O_WRONLY | O_CLOEXEC, 0666));
+    if (!fd.valid()) write_failed(file, errno);
+    if (!write_and_sync(fd.get(), produce)) {
+      const int error = errno;
+      ::unlink(temporary.c_str());
+      write_failed(file, error);
+    }
+  }
+  const bool linked = ::link(temporary.c_str(), file.c_str()) == 0;
+  const int error = errno;
+  ::unlink(temporary.c_str());
+  if (!linked && error != EEXIST) write_failed(file, error);
+  return linked;
+}
+
 void write_file_atomically(const fs::path& file, std::string_view contents) {
   write_file_atomically(file, [contents](const content_sink& sink) { sink(contents); });
 }

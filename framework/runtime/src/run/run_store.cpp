@@ -139,6 +139,7 @@ std::string read_whole_file(const fs::path& file) {
 
 fs::path store_dir(const fs::path& dir) { return dir / run_store_folder; }
 fs::path sweep_file(const fs::path& dir) { return store_dir(dir) / "sweep.json"; }
+fs::path shards_dir(const fs::path& dir) { return store_dir(dir) / "shards"; }
 
 /// Every plugin of `m` by id: its version and the SHA-256 of its file ("" when linked in).
 json plugin_identities(const manifest& m) {
@@ -152,7 +153,8 @@ json plugin_identities(const manifest& m) {
   for (const experiment& e : m.variants) {
     add(e.environment);
     add(e.learner);
-    for (const component& c : e.motivation) add(c);
+    for (const component& c : e.motivation)
+      add(c);
   }
   return plugins;
 }
@@ -210,6 +212,17 @@ std::vector<std::string> differences(const json& stored, const manifest& m, cons
   return found;
 }
 
+/// differences(), the first few of them, in one line; "" when there are none.
+std::string listed_differences(const json& stored, const manifest& m) {
+  const std::vector<std::string> found = differences(stored, m, plugin_identities(m));
+  constexpr std::size_t listed = 8;
+  std::string list;
+  for (std::size_t i = 0; i < std::min(listed, found.size()); ++i)
+    list += (i ? "; " : "") + found[i];
+  if (found.size() > listed) list += fmt::format("; and {} more", found.size() - listed);
+  return list;
+}
+
 json read_sweep(const fs::path& dir) {
   const fs::path file = sweep_file(dir);
   const json sweep = json::parse(read_whole_file(file), nullptr, false);
@@ -226,6 +239,34 @@ void write_sweep(const fs::path& dir, const json& sweep) {
   write_file_atomically(sweep_file(dir), sweep.dump(2) + "\n");
 }
 
+json new_sweep(const manifest& m, const std::string& command, const std::string& started_at) {
+  json plugin_dirs = json::array();
+  for (const fs::path& p : m.plugin_path)
+    plugin_dirs.push_back(p.string());
+  return {{"format", sweep_format},          {"manifest", m.resolved}, {"plugin_dirs", plugin_dirs},
+          {"plugins", plugin_identities(m)}, {"command", command},     {"started_at", started_at},
+          {"resumed_at", json::array()}};
+}
+
+/// Each shard's record in `dir`, by shard index; every record is written whole, so one that does
+/// not parse is not a shard's.
+json read_shards(const fs::path& dir) {
+  std::map<std::size_t, json> found;
+  std::error_code ec;
+  for (fs::directory_iterator it(shards_dir(dir), ec), end; !ec && it != end; it.increment(ec)) {
+    if (it->path().extension() != ".json") continue;
+    json record = json::parse(read_whole_file(it->path()), nullptr, false);
+    if (record.is_object() && record.contains("shard") && record["shard"].is_number_unsigned()) {
+      const auto index = record["shard"].get<std::size_t>();
+      found[index] = std::move(record);
+    }
+  }
+  json shards = json::array();
+  for (auto& [index, record] : found)
+    shards.push_back(std::move(record));
+  return shards;
+}
+
 /// Runs a filesystem step, reporting its failure as user_error "io.write".
 template <class F> void preparing(const fs::path& dir, F&& step) {
   try {
@@ -237,7 +278,8 @@ template <class F> void preparing(const fs::path& dir, F&& step) {
 
 void make_record_folders(const fs::path& dir, const manifest& m) {
   preparing(dir, [&] {
-    for (const experiment& e : m.variants) fs::create_directories(store_dir(dir) / "runs" / e.variant);
+    for (const experiment& e : m.variants)
+      fs::create_directories(store_dir(dir) / "runs" / e.variant);
   });
 }
 
@@ -246,7 +288,8 @@ std::string_view encode_run_into(std::string& buffer, const run_result& r, std::
   constexpr std::size_t word = sizeof(std::uint64_t);
   std::size_t size = record_writer::text_size(record_magic) + word + record_writer::text_size(variant) + word + 1 +
                      record_writer::text_size(r.error) + 2 * word + word;
-  for (const std::string& name : r.event_names) size += record_writer::text_size(name);
+  for (const std::string& name : r.event_names)
+    size += record_writer::text_size(name);
   size += word + r.intrinsic.size() * intrinsic_row_bytes + word + word + r.intrinsic_raw.size() * sizeof(double) +
           word + r.evaluation.size() * evaluation_row_bytes + word + r.episodes.size() * episode_row_bytes + word +
           r.occupancy.size() * occupancy_row_bytes;
@@ -260,7 +303,8 @@ std::string_view encode_run_into(std::string& buffer, const run_result& r, std::
   w.f64(r.seconds);
   w.i64(r.steps_done);
   w.u64(r.event_names.size());
-  for (const std::string& name : r.event_names) w.text(name);
+  for (const std::string& name : r.event_names)
+    w.text(name);
   w.u64(r.intrinsic.size());
   for (const intrinsic_row& x : r.intrinsic) {
     w.i64(x.step);
@@ -269,7 +313,8 @@ std::string_view encode_run_into(std::string& buffer, const run_result& r, std::
   }
   w.u64(r.signal_count);
   w.u64(r.intrinsic_raw.size());
-  for (const double x : r.intrinsic_raw) w.f64(x);
+  for (const double x : r.intrinsic_raw)
+    w.f64(x);
   w.u64(r.evaluation.size());
   for (const evaluation_row& x : r.evaluation) {
     w.i64(x.step);
@@ -312,8 +357,8 @@ run_result decode_run(std::string_view bytes, std::string_view variant, std::uin
   record_reader in(body);
   if (in.text() != record_magic) throw std::runtime_error("it is not a run record");
   if (const std::uint64_t format = in.u64(); format != record_format)
-    throw std::runtime_error(fmt::format("it has record format {}, and this imrl reads format {}", format,
-                                         record_format));
+    throw std::runtime_error(
+        fmt::format("it has record format {}, and this imrl reads format {}", format, record_format));
   run_result r;
   const std::string recorded_variant = in.text();
   r.seed = in.u64();
@@ -325,7 +370,8 @@ run_result decode_run(std::string_view bytes, std::string_view variant, std::uin
   r.seconds = in.f64();
   r.steps_done = in.i64();
   r.event_names.resize(in.count(sizeof(std::uint64_t)));
-  for (std::string& name : r.event_names) name = in.text();
+  for (std::string& name : r.event_names)
+    name = in.text();
   r.intrinsic.resize(in.count(intrinsic_row_bytes));
   for (intrinsic_row& x : r.intrinsic) {
     x.step = in.i64();
@@ -334,7 +380,8 @@ run_result decode_run(std::string_view bytes, std::string_view variant, std::uin
   }
   r.signal_count = in.u64();
   r.intrinsic_raw.resize(in.count(sizeof(double)));
-  for (double& x : r.intrinsic_raw) x = in.f64();
+  for (double& x : r.intrinsic_raw)
+    x = in.f64();
   r.evaluation.resize(in.count(evaluation_row_bytes));
   for (evaluation_row& x : r.evaluation) {
     x.step = in.i64();
@@ -372,12 +419,14 @@ void remove_stale_temporaries(const fs::path& dir) {
     if (it->is_regular_file(ec) && name.starts_with('.') && name.find(".tmp-") != std::string::npos)
       stale.push_back(it->path());
   }
-  for (const fs::path& file : stale) fs::remove(file);
+  for (const fs::path& file : stale)
+    fs::remove(file);
 }
 
 /// The figures and comparison of an earlier sweep, which the plotting and comparison scripts wrote.
 void remove_earlier_figures(const fs::path& dir) {
-  for (const char* file : {"comparison.md", "comparison.json"}) fs::remove(dir / file);
+  for (const char* file : {"comparison.md", "comparison.json"})
+    fs::remove(dir / file);
   std::error_code ec;
   std::vector<fs::path> drawn;
   for (fs::directory_iterator it(dir / "figures", ec), end; !ec && it != end; it.increment(ec)) {
@@ -386,7 +435,8 @@ void remove_earlier_figures(const fs::path& dir) {
     if ((name.starts_with("fig") || name.starts_with("compare-")) && (extension == ".png" || extension == ".svg"))
       drawn.push_back(it->path());
   }
-  for (const fs::path& file : drawn) fs::remove(file);
+  for (const fs::path& file : drawn)
+    fs::remove(file);
 }
 
 } // namespace
@@ -395,15 +445,80 @@ run_store run_store::create(const fs::path& dir, const manifest& m, std::string 
   preparing(dir, [&] {
     fs::create_directories(dir);
     fs::remove_all(store_dir(dir));
-    for (const char* file : run_directory_files) fs::remove(dir / file);
+    for (const char* file : run_directory_files)
+      fs::remove(dir / file);
     remove_earlier_figures(dir);
     remove_stale_temporaries(dir);
   });
   make_record_folders(dir, m);
-  const json sweep = {{"format", sweep_format},   {"manifest", m.resolved},     {"plugins", plugin_identities(m)},
-                      {"command", command},       {"started_at", started_at}, {"resumed_at", json::array()}};
-  write_sweep(dir, sweep);
+  write_sweep(dir, new_sweep(m, command, started_at));
   return run_store(dir, std::move(command), std::move(started_at), {});
+}
+
+run_store run_store::join(const fs::path& dir, const manifest& m, shard part, std::string command,
+                          std::string started_at) {
+  preparing(dir, [&] { fs::create_directories(shards_dir(dir)); });
+  // The first shard to come names the sweep; every other one is checked against it. Nothing else
+  // is written to sweep.json while shards run, so no shard's write can undo another's.
+  json sweep = new_sweep(m, command, started_at);
+  sweep["shards"] = part.count;
+  if (!create_file_atomically(sweep_file(dir), sweep.dump(2) + "\n")) {
+    sweep = read_sweep(dir);
+    if (const std::string found = listed_differences(sweep, m); !found.empty())
+      throw user_error("shard.mismatch",
+                       fmt::format("shard {}/{} refused: the sweep in {} was started with other values ({}); run "
+                                   "every shard with the same manifest, --set and --seeds options, the same imrl "
+                                   "and the same plugin files, or give this sweep another --out",
+                                   part.index, part.count, dir.string(), found));
+    const json stored_count = member_or(sweep, "shards", json(std::size_t{0}));
+    if (stored_count != 0 && stored_count != part.count)
+      throw user_error("shard.count_mismatch",
+                       fmt::format("shard {}/{} refused: the sweep in {} is split into {} shards, not {}; use "
+                                   "--shard K/{}",
+                                   part.index, part.count, dir.string(), stored_count.dump(), part.count,
+                                   stored_count.dump()));
+  }
+  make_record_folders(dir, m);
+
+  // This shard's own record, for provenance and `imrl status`: only this shard writes it.
+  const fs::path record = shards_dir(dir) / fmt::format("{}.json", part.index);
+  json previous = json::object();
+  std::error_code ec;
+  if (fs::is_regular_file(record, ec)) previous = json::parse(read_whole_file(record), nullptr, false);
+  json starts = member_or(previous, "started_at", json::array());
+  starts.push_back(started_at);
+  write_file_atomically(
+      record,
+      json{{"shard", part.index}, {"count", part.count}, {"command", command}, {"started_at", starts}}.dump(2) + "\n");
+  return run_store(dir, member_or(sweep, "command", "").get<std::string>(),
+                   member_or(sweep, "started_at", "").get<std::string>(), {});
+}
+
+json run_store::recorded_sweep(const fs::path& dir) {
+  std::error_code ec;
+  if (!fs::is_regular_file(sweep_file(dir), ec))
+    throw user_error("run.not_resumable",
+                     fmt::format("{} holds no sweep ({}/sweep.json is missing): give the run directory that "
+                                 "`imrl run` or its shards wrote",
+                                 dir.string(), run_store_folder));
+  return read_sweep(dir);
+}
+
+run_store run_store::open(const fs::path& dir, const manifest& m) {
+  json sweep = recorded_sweep(dir);
+  if (const std::string found = listed_differences(sweep, m); !found.empty())
+    throw user_error("run.resume_mismatch",
+                     fmt::format("cannot read the runs of {}: they were run with other values than these ({}); "
+                                 "the plugin files here must be those the runs used",
+                                 dir.string(), found));
+  std::vector<std::string> resumes;
+  for (const json& at : member_or(sweep, "resumed_at", json::array()))
+    if (at.is_string()) resumes.push_back(at.get<std::string>());
+  run_store store(dir, member_or(sweep, "command", "").get<std::string>(),
+                  member_or(sweep, "started_at", "").get<std::string>(), std::move(resumes));
+  store.shard_count_ = member_or(sweep, "shards", json(std::size_t{1})).get<std::size_t>();
+  store.shards_ = read_shards(dir);
+  return store;
 }
 
 run_store run_store::resume(const fs::path& dir, const manifest& m, std::string resumed_at) {
@@ -414,18 +529,12 @@ run_store run_store::resume(const fs::path& dir, const manifest& m, std::string 
                                  "--resume to start the sweep there",
                                  dir.string(), run_store_folder));
   json sweep = read_sweep(dir);
-  const std::vector<std::string> found = differences(sweep, m, plugin_identities(m));
-  if (!found.empty()) {
-    constexpr std::size_t listed = 8;
-    std::string list;
-    for (std::size_t i = 0; i < std::min(listed, found.size()); ++i) list += (i ? "; " : "") + found[i];
-    if (found.size() > listed) list += fmt::format("; and {} more", found.size() - listed);
+  if (const std::string found = listed_differences(sweep, m); !found.empty())
     throw user_error("run.resume_mismatch",
                      fmt::format("cannot resume {}: its sweep was started with other values ({}); resume it with "
                                  "the manifest and --set/--seeds options it was started with, or start it over "
                                  "with --force",
-                                 dir.string(), list));
-  }
+                                 dir.string(), found));
   preparing(dir, [&] { remove_stale_temporaries(dir); });
   make_record_folders(dir, m);
   std::vector<std::string> resumes;
@@ -477,8 +586,10 @@ std::optional<run_result> run_store::load(const manifest& m, std::size_t variant
 void run_store::save(const manifest& m, const run_result& r) const {
   // One buffer per thread, as long as the longest record it has written.
   thread_local std::string buffer;
-  write_file_atomically(record_path(m, r.variant_index, r.seed),
-                        encode_run_into(buffer, r, m.variants.at(r.variant_index).variant));
+  // A run saved already (by a task that was requeued, or two shards given the same index) keeps
+  // its first record: both are records of the same run.
+  static_cast<void>(create_file_atomically(record_path(m, r.variant_index, r.seed),
+                                           encode_run_into(buffer, r, m.variants.at(r.variant_index).variant)));
 }
 
 } // namespace imrl::runtime

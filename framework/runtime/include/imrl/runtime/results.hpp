@@ -21,6 +21,12 @@ namespace imrl::runtime {
 /// instead. Throws user_error "io.write".
 void write_file_atomically(const std::filesystem::path& file, std::string_view contents);
 
+/// Gives `file` the contents `contents` unless it exists: true when it was created, false when a
+/// file of that name was there already (it is left as it was). Many processes, on one machine or
+/// on several sharing a file system, may race to create one file: exactly one wins, and the file
+/// appears complete or not at all. Throws user_error "io.write".
+[[nodiscard]] bool create_file_atomically(const std::filesystem::path& file, std::string_view contents);
+
 /// Receives a file's contents piece by piece, in order.
 using content_sink = std::function<void(std::string_view piece)>;
 /// As above, for contents that `produce` hands to its sink in pieces, so that a large file is never
@@ -38,8 +44,7 @@ inline constexpr std::array<const char*, 8> run_directory_files{
 /// achieved and from which it is achieved in at least 8 of the 10 evaluations starting there
 /// (the window is all evaluations when there are fewer than 10). -1 when never acquired.
 /// `achieved` and `steps` are per evaluation, in order.
-[[nodiscard]] std::int64_t acquisition_step(const std::vector<bool>& achieved,
-                                            const std::vector<std::int64_t>& steps);
+[[nodiscard]] std::int64_t acquisition_step(const std::vector<bool>& achieved, const std::vector<std::int64_t>& steps);
 
 /// Linear-interpolation quantile (numpy's default) of `values`; +inf values count as larger
 /// than any other, and a quantile that lands on one is +inf.
@@ -51,15 +56,18 @@ struct provenance_info {
   std::string git_commit;
   std::string compiler;
   std::string command_line;
-  std::string started_at; ///< UTC, ISO 8601
+  std::string started_at;              ///< UTC, ISO 8601
   std::vector<std::string> resumed_at; ///< when the sweep was resumed (--resume), oldest first
+  /// When the sweep ran in shards: each shard's record (run_store::shards()); else empty, and
+  /// provenance.json has no "shards".
+  nlohmann::json shards = nlohmann::json::array();
 };
 
 /// Everything the run directory holds: manifest.resolved.json, provenance.json, episodes.csv,
 /// intrinsic.csv, evaluation.csv, runs.csv, summary.json and, when the manifest records
 /// occupancy, occupancy.csv.
-void write_run_directory(const std::filesystem::path& dir, const manifest& m,
-                         const std::vector<run_result>& results, const provenance_info& info);
+void write_run_directory(const std::filesystem::path& dir, const manifest& m, const std::vector<run_result>& results,
+                         const provenance_info& info);
 
 /// summary.json's content: per variant and event, acquisition steps over seeds with median and
 /// interquartile range, and the final achievement rate over the last 20 evaluations.

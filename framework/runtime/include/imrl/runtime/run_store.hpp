@@ -4,6 +4,8 @@
 ///   sweep.json                  the sweep's identity: the resolved manifest, every plugin's
 ///                               version and file hash, the command that started the sweep, when,
 ///                               and when it was resumed;
+///   shards/<index>.json         when the sweep is split into shards (imrl run --shard): each
+///                               shard's command and start times;
 ///   runs/<variant>/<seed>.run   one record per finished run, ok or failed, written atomically as
 ///                               the run finishes: every row of the run, bit for bit, and the wall
 ///                               time it took.
@@ -41,6 +43,23 @@ public:
   /// JSON pointer, with the value in the store and the value in `m`.
   [[nodiscard]] static run_store resume(const std::filesystem::path& dir, const manifest& m, std::string resumed_at);
 
+  /// Adds shard `part` of the sweep of `m` to `dir`, where other shards may be adding theirs at
+  /// the same moment, from this machine or others sharing the file system: the first to come
+  /// writes sweep.json (with the number of shards), each other one checks that its resolved
+  /// manifest and plugins are those of sweep.json, and every shard keeps a record of its starts in
+  /// shards/<index>.json. Throws user_error "shard.mismatch" (naming each differing value, as
+  /// resume does), "shard.count_mismatch" or "io.write".
+  [[nodiscard]] static run_store join(const std::filesystem::path& dir, const manifest& m, shard part,
+                                      std::string command, std::string started_at);
+
+  /// The sweep.json of `dir`, as written. Throws user_error "run.not_resumable" when there is none
+  /// or it is damaged.
+  [[nodiscard]] static nlohmann::json recorded_sweep(const std::filesystem::path& dir);
+
+  /// Opens the store in `dir` to read its runs (gathering, status), changing nothing. Throws as
+  /// resume does.
+  [[nodiscard]] static run_store open(const std::filesystem::path& dir, const manifest& m);
+
   /// The number of run records in `dir`'s store; nullopt when `dir` holds no store.
   [[nodiscard]] static std::optional<std::size_t> saved_runs(const std::filesystem::path& dir);
 
@@ -50,6 +69,11 @@ public:
   [[nodiscard]] const std::string& started_at() const noexcept { return started_at_; }
   [[nodiscard]] const std::vector<std::string>& resumed_at() const noexcept { return resumed_at_; }
 
+  /// Of a store opened with open(): the number of shards the sweep was split into (1 when it was
+  /// not), and the records of the shards that ran (shards/<index>.json), by index.
+  [[nodiscard]] std::size_t shard_count() const noexcept { return shard_count_; }
+  [[nodiscard]] const nlohmann::json& shards() const noexcept { return shards_; }
+
   /// True when the store has a record of run (variant `variant_index` of `m`, seed index `seed`).
   [[nodiscard]] bool holds(const manifest& m, std::size_t variant_index, std::uint64_t seed) const;
 
@@ -58,13 +82,13 @@ public:
   /// with it, when the record cannot be read back whole.
   [[nodiscard]] std::optional<run_result> load(const manifest& m, std::size_t variant_index, std::uint64_t seed) const;
 
-  /// Saves `r` (a run of `m` that finished, ok or failed) atomically. Safe to call from several
-  /// threads for different runs. Throws user_error "io.write".
+  /// Saves `r` (a run of `m` that finished, ok or failed) atomically, unless the store holds a
+  /// record of that run already, which is kept. Safe to call from several threads and processes at
+  /// once. Throws user_error "io.write".
   void save(const manifest& m, const run_result& r) const;
 
 private:
-  run_store(std::filesystem::path dir, std::string command, std::string started_at,
-            std::vector<std::string> resumed_at)
+  run_store(std::filesystem::path dir, std::string command, std::string started_at, std::vector<std::string> resumed_at)
       : dir_(std::move(dir)), command_(std::move(command)), started_at_(std::move(started_at)),
         resumed_at_(std::move(resumed_at)) {}
   [[nodiscard]] std::filesystem::path record_path(const manifest& m, std::size_t variant_index,
@@ -74,6 +98,8 @@ private:
   std::string command_;
   std::string started_at_;
   std::vector<std::string> resumed_at_;
+  std::size_t shard_count_ = 1;
+  nlohmann::json shards_ = nlohmann::json::array();
 };
 
 } // namespace imrl::runtime

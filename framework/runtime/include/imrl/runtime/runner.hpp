@@ -15,14 +15,14 @@ namespace imrl::runtime {
 
 /// One salient-event occurrence during training (intrinsic.csv).
 struct intrinsic_row {
-  std::int64_t step;  ///< training steps taken, this one included (1 for the first)
+  std::int64_t step; ///< training steps taken, this one included (1 for the first)
   event_id event;
-  double reward;      ///< the combined intrinsic reward the learner received at that step
+  double reward; ///< the combined intrinsic reward the learner received at that step
 };
 
 /// One event at one evaluation (evaluation.csv).
 struct evaluation_row {
-  std::int64_t step;  ///< training steps taken before the evaluation
+  std::int64_t step; ///< training steps taken before the evaluation
   event_id event;
   std::int32_t steps; ///< evaluation steps until the event first occurred, or the horizon
   bool achieved;
@@ -48,12 +48,15 @@ struct occupancy_row {
 /// encode_run): a field added here must be added there too, or a resumed sweep loses it.
 struct run_result {
   std::size_t variant_index = 0;
-  std::uint64_t seed = 0;        ///< the seed index
+  std::uint64_t seed = 0; ///< the seed index
   bool ok = false;
-  std::string error;             ///< why it failed, when !ok
+  std::string error; ///< why it failed, when !ok
   /// Stopped on request (sweep_options::stop) before it finished: neither ok nor failed, never
   /// saved, and run again by a resumed sweep.
   bool interrupted = false;
+  /// Not in the store when the results were gathered (imrl gather --partial): neither ok nor
+  /// failed, never saved; runs.csv marks it "missing".
+  bool missing = false;
   double seconds = 0.0;
   std::int64_t steps_done = 0;
   std::vector<std::string> event_names; ///< the environment's catalogue, for the event ids below
@@ -92,6 +95,16 @@ struct run_limits {
 
 class run_store;
 
+/// A share of a sweep's runs, for processes that split one sweep between them: run i of the
+/// sweep's canonical order (variant, then seed) belongs to shard i mod count, so every shard gets
+/// runs of every variant. {0, 1} is the whole sweep.
+struct shard {
+  std::size_t index = 0;
+  std::size_t count = 1;
+  [[nodiscard]] bool holds(std::size_t run) const noexcept { return run % count == index; }
+  [[nodiscard]] bool whole() const noexcept { return count == 1; }
+};
+
 struct sweep_options {
   unsigned jobs = 0; ///< runs at a time (threads, or child processes when isolated); 0: one per core
   /// Called (under a lock, from a worker or, when isolated, from the calling thread) each time a
@@ -111,11 +124,13 @@ struct sweep_options {
   /// When given, a run it already holds is not run again (its saved result is returned), and every
   /// run that finishes, ok or failed, is saved to it before on_run_done is called.
   const run_store* store = nullptr;
+  /// Only the runs of this shard run (and are returned).
+  shard part;
 };
 
-/// Runs every variant x seed of `m`. Results are ordered by variant, then by seed, whatever the
-/// order in which they finished. Throws user_error "io.write" when the store cannot save a run
-/// (after the runs in progress have stopped).
+/// Runs every variant x seed of `m` that belongs to options.part. Results are ordered by variant,
+/// then by seed, whatever the order in which they finished. Throws user_error "io.write" when the store cannot save a
+/// run (after the runs in progress have stopped).
 [[nodiscard]] std::vector<run_result> run_sweep(const manifest& m, const sweep_options& options);
 
 } // namespace imrl::runtime

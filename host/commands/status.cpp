@@ -1,0 +1,57 @@
+// imrl status: how far a sweep is, from the runs saved in its run directory.
+#include "host.hpp"
+
+#include <imrl/runtime/cluster.hpp>
+
+#include <fmt/format.h>
+
+namespace imrl::host {
+namespace {
+
+namespace fs = std::filesystem;
+
+struct status_options {
+  std::string dir;
+  bool json = false;
+};
+
+int status(const status_options& o) {
+  registry::registry reg = make_registry();
+  const fs::path dir = fs::absolute(o.dir).lexically_normal();
+  const runtime::manifest m = runtime::recorded_manifest(dir, reg);
+  const runtime::run_store store = runtime::run_store::open(dir, m);
+  const runtime::sweep_status s = runtime::survey(store, m);
+  if (o.json) {
+    fmt::print("{}\n", runtime::to_json(s, m).dump(2));
+    return exit_ok;
+  }
+  fmt::print("{}: {} variant(s) x {} seed(s), {} shard(s)\n", dir.string(), m.variants.size(), m.seeds.size(),
+             s.shard_count);
+  std::size_t width = 7;
+  for (const auto& t : s.variants)
+    width = std::max(width, t.variant.size());
+  fmt::print("  {:<{}}  {:>6}  {:>6}  {:>7}\n", "variant", width, "done", "failed", "missing");
+  for (const auto& t : s.variants)
+    fmt::print("  {:<{}}  {:>6}  {:>6}  {:>7}\n", t.variant, width, t.ok, t.failed, t.missing);
+  for (const runtime::missing_run& r : s.missing)
+    fmt::print("  missing: {} seed {} (shard {})\n", m.variants[r.variant_index].variant, r.seed, r.shard);
+  if (s.complete()) {
+    fmt::print("every run is saved; `imrl gather {}` writes the results\n", runtime::shell_word(dir.string()));
+  } else {
+    fmt::print("incomplete shards: {}\n", fmt::join(s.incomplete_shards, " "));
+  }
+  return exit_ok;
+}
+
+} // namespace
+
+command_action add_status_command(CLI::App& app) {
+  auto o = std::make_shared<status_options>();
+  CLI::App* cmd =
+      app.add_subcommand("status", "Runs done, failed and missing in a run directory, per variant and shard");
+  cmd->add_option("dir", o->dir, "The run directory")->required();
+  cmd->add_flag("--json", o->json, "Print the status as JSON");
+  return [cmd, o]() -> int { return *cmd ? status(*o) : -1; };
+}
+
+} // namespace imrl::host
