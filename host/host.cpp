@@ -46,8 +46,7 @@ void add_manifest_options(CLI::App& cmd, manifest_options& o) {
 runtime::manifest load_manifest(const manifest_options& o, registry::registry& reg) {
   const runtime::manifest_source source = runtime::read_manifest_file(o.file);
   nlohmann::json doc = runtime::parse_manifest(source);
-  for (const std::string& assignment : o.overrides)
-    runtime::apply_override(doc, assignment);
+  for (const std::string& assignment : o.overrides) runtime::apply_override(doc, assignment);
   if (o.seeds > 0) {
     const nlohmann::json root = doc.contains("seeds") && doc["seeds"].is_object() && doc["seeds"].contains("root")
                                     ? doc["seeds"]["root"]

@@ -276,8 +276,7 @@ command_action add_run_command(CLI::App& app, const std::string& command_line) {
   cmd->add_option("--jobs,-j", o->jobs,
                   "Runs at a time, as threads or, with --isolate, processes (default: one per core); results do "
                   "not depend on it");
-  CLI::Option* force =
-      cmd->add_flag("--force", o->force, "Start over in a non-empty run directory, replacing its results");
+  CLI::Option* force = cmd->add_flag("--force", o->force, "Start over in a non-empty run directory, replacing its results");
   cmd->add_flag("--resume", o->resume,
                 "Finish an interrupted sweep in its run directory: only the runs not saved there run")
       ->excludes(force);

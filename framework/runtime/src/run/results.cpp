@@ -59,8 +59,7 @@ void long_csv(const content_sink& sink, const manifest& m, const std::vector<run
   }
   const auto format = [&](const piece& p, fmt::memory_buffer& out) {
     out.clear();
-    const std::string prefix =
-        fmt::format(FMT_COMPILE("{},{},"), m.variants[p.run->variant_index].variant, p.run->seed);
+    const std::string prefix = fmt::format(FMT_COMPILE("{},{},"), m.variants[p.run->variant_index].variant, p.run->seed);
     const auto& rows = rows_of(*p.run);
     for (std::size_t i = p.begin; i < p.end; ++i) {
       out.append(prefix);
@@ -97,9 +96,8 @@ std::int64_t acquisition_step(const std::vector<bool>& achieved, const std::vect
       std::ceil(static_cast<double>(window * acquisition_needed) / static_cast<double>(acquisition_window)));
   for (std::size_t i = 0; i + window <= n && window > 0; ++i) {
     if (!achieved[i]) continue;
-    const auto hits =
-        static_cast<std::size_t>(std::count(achieved.begin() + static_cast<std::ptrdiff_t>(i),
-                                            achieved.begin() + static_cast<std::ptrdiff_t>(i + window), true));
+    const auto hits = static_cast<std::size_t>(std::count(achieved.begin() + static_cast<std::ptrdiff_t>(i),
+                                                          achieved.begin() + static_cast<std::ptrdiff_t>(i + window), true));
     if (hits >= needed) return steps[i];
   }
   return -1;
@@ -167,14 +165,12 @@ nlohmann::json summarize(const manifest& m, const std::vector<run_result>& resul
             {"q3", finite_or_null(quantile(acquisitions, 0.75))}}},
           {"final",
            {{"evaluations_per_seed", std::min(final_window, final_total / std::max<std::size_t>(runs.size(), 1))},
-            {"achievement_rate",
-             final_total ? finite_or_null(static_cast<double>(final_hits) / static_cast<double>(final_total))
-                         : nlohmann::json(nullptr)},
+            {"achievement_rate", final_total ? finite_or_null(static_cast<double>(final_hits) / static_cast<double>(final_total))
+                                             : nlohmann::json(nullptr)},
             {"median_steps", finite_or_null(quantile(final_steps, 0.5))}}}};
     }
     nlohmann::json seeds = nlohmann::json::array();
-    for (const run_result* r : runs)
-      seeds.push_back(r->seed);
+    for (const run_result* r : runs) seeds.push_back(r->seed);
     variants[m.variants[v].variant] = {{"runs", runs.size()}, {"seeds", seeds}, {"events", events}};
   }
   return {{"name", m.name},
@@ -199,57 +195,53 @@ void write_run_directory(const std::filesystem::path& dir, const manifest& m, co
   write_file_atomically(dir / "manifest.resolved.json", m.resolved.dump(2) + "\n");
 
   write_file_atomically(dir / "episodes.csv", [&](const content_sink& sink) {
-    long_csv(
-        sink, m, results, "variant,seed,episode,start_step,steps,return_ext,return_int",
-        [](const run_result& r) -> const auto& { return r.episodes; },
-        [](fmt::memory_buffer& out, const run_result&, const episode_row& e) {
-          fmt::format_to(std::back_inserter(out), FMT_COMPILE("{},{},{},{},{}"), e.episode, e.start_step, e.steps,
-                         e.return_ext, e.return_int);
-        });
+    long_csv(sink, m, results, "variant,seed,episode,start_step,steps,return_ext,return_int",
+             [](const run_result& r) -> const auto& { return r.episodes; },
+             [](fmt::memory_buffer& out, const run_result&, const episode_row& e) {
+               fmt::format_to(std::back_inserter(out), FMT_COMPILE("{},{},{},{},{}"), e.episode, e.start_step, e.steps,
+                              e.return_ext, e.return_int);
+             });
   });
   // One raw_<i> column per signal position (the i-th entry of a variant's motivation list); a
   // variant with fewer signals leaves the rest empty, so every variant fits one tidy table.
   std::size_t raw_columns = 0;
-  for (const experiment& e : m.variants)
-    raw_columns = std::max(raw_columns, e.motivation.size());
+  for (const experiment& e : m.variants) raw_columns = std::max(raw_columns, e.motivation.size());
   std::string intrinsic_header = "variant,seed,step,event,reward";
-  for (std::size_t i = 0; i < raw_columns; ++i)
-    fmt::format_to(std::back_inserter(intrinsic_header), ",raw_{}", i);
+  for (std::size_t i = 0; i < raw_columns; ++i) fmt::format_to(std::back_inserter(intrinsic_header), ",raw_{}", i);
   write_file_atomically(dir / "intrinsic.csv", [&](const content_sink& sink) {
-    long_csv(
-        sink, m, results, intrinsic_header, [](const run_result& r) -> const auto& { return r.intrinsic; },
-        [raw_columns](fmt::memory_buffer& out, const run_result& r, const intrinsic_row& x) {
-          fmt::format_to(std::back_inserter(out), FMT_COMPILE("{},{},{}"), x.step, event_name(r, x.event), x.reward);
-          const auto row = static_cast<std::size_t>(&x - r.intrinsic.data());
-          for (std::size_t i = 0; i < raw_columns; ++i) {
-            if (i < r.signal_count) {
-              fmt::format_to(std::back_inserter(out), FMT_COMPILE(",{}"), r.intrinsic_raw[row * r.signal_count + i]);
-            } else {
-              out.push_back(',');
-            }
-          }
-        });
+    long_csv(sink, m, results, intrinsic_header, [](const run_result& r) -> const auto& { return r.intrinsic; },
+             [raw_columns](fmt::memory_buffer& out, const run_result& r, const intrinsic_row& x) {
+               fmt::format_to(std::back_inserter(out), FMT_COMPILE("{},{},{}"), x.step, event_name(r, x.event),
+                              x.reward);
+               const auto row = static_cast<std::size_t>(&x - r.intrinsic.data());
+               for (std::size_t i = 0; i < raw_columns; ++i) {
+                 if (i < r.signal_count) {
+                   fmt::format_to(std::back_inserter(out), FMT_COMPILE(",{}"), r.intrinsic_raw[row * r.signal_count + i]);
+                 } else {
+                   out.push_back(',');
+                 }
+               }
+             });
   });
   write_file_atomically(dir / "evaluation.csv", [&](const content_sink& sink) {
-    long_csv(
-        sink, m, results, "variant,seed,step,event,steps,achieved",
-        [](const run_result& r) -> const auto& { return r.evaluation; },
-        [](fmt::memory_buffer& out, const run_result& r, const evaluation_row& x) {
-          fmt::format_to(std::back_inserter(out), FMT_COMPILE("{},{},{},{}"), x.step, event_name(r, x.event), x.steps,
-                         x.achieved ? 1 : 0);
-        });
+    long_csv(sink, m, results, "variant,seed,step,event,steps,achieved",
+             [](const run_result& r) -> const auto& { return r.evaluation; },
+             [](fmt::memory_buffer& out, const run_result& r, const evaluation_row& x) {
+               fmt::format_to(std::back_inserter(out), FMT_COMPILE("{},{},{},{}"), x.step, event_name(r, x.event),
+                              x.steps, x.achieved ? 1 : 0);
+             });
   });
 
-  const std::vector<std::string> recorded =
-      m.variants.empty() ? std::vector<std::string>{} : m.variants.front().occupancy.features;
+  const std::vector<std::string> recorded = m.variants.empty() ? std::vector<std::string>{}
+                                                                 : m.variants.front().occupancy.features;
   if (!recorded.empty()) {
     write_file_atomically(dir / "occupancy.csv", [&](const content_sink& sink) {
-      long_csv(
-          sink, m, results, "variant,seed,feature,value,steps",
-          [](const run_result& r) -> const auto& { return r.occupancy; },
-          [&recorded](fmt::memory_buffer& out, const run_result&, const occupancy_row& x) {
-            fmt::format_to(std::back_inserter(out), FMT_COMPILE("{},{},{}"), recorded.at(x.feature), x.value, x.steps);
-          });
+      long_csv(sink, m, results, "variant,seed,feature,value,steps",
+               [](const run_result& r) -> const auto& { return r.occupancy; },
+               [&recorded](fmt::memory_buffer& out, const run_result&, const occupancy_row& x) {
+                 fmt::format_to(std::back_inserter(out), FMT_COMPILE("{},{},{}"), recorded.at(x.feature), x.value,
+                                x.steps);
+               });
     });
   }
 
@@ -278,8 +270,7 @@ void write_run_directory(const std::filesystem::path& dir, const manifest& m, co
   for (const experiment& e : m.variants) {
     add_plugin(e.environment);
     add_plugin(e.learner);
-    for (const component& c : e.motivation)
-      add_plugin(c);
+    for (const component& c : e.motivation) add_plugin(c);
   }
   nlohmann::json provenance = {{"host_version", info.host_version},
                                {"git_commit", info.git_commit},

@@ -153,8 +153,7 @@ json plugin_identities(const manifest& m) {
   for (const experiment& e : m.variants) {
     add(e.environment);
     add(e.learner);
-    for (const component& c : e.motivation)
-      add(c);
+    for (const component& c : e.motivation) add(c);
   }
   return plugins;
 }
@@ -278,8 +277,7 @@ template <class F> void preparing(const fs::path& dir, F&& step) {
 
 void make_record_folders(const fs::path& dir, const manifest& m) {
   preparing(dir, [&] {
-    for (const experiment& e : m.variants)
-      fs::create_directories(store_dir(dir) / "runs" / e.variant);
+    for (const experiment& e : m.variants) fs::create_directories(store_dir(dir) / "runs" / e.variant);
   });
 }
 
@@ -288,8 +286,7 @@ std::string_view encode_run_into(std::string& buffer, const run_result& r, std::
   constexpr std::size_t word = sizeof(std::uint64_t);
   std::size_t size = record_writer::text_size(record_magic) + word + record_writer::text_size(variant) + word + 1 +
                      record_writer::text_size(r.error) + 2 * word + word;
-  for (const std::string& name : r.event_names)
-    size += record_writer::text_size(name);
+  for (const std::string& name : r.event_names) size += record_writer::text_size(name);
   size += word + r.intrinsic.size() * intrinsic_row_bytes + word + word + r.intrinsic_raw.size() * sizeof(double) +
           word + r.evaluation.size() * evaluation_row_bytes + word + r.episodes.size() * episode_row_bytes + word +
           r.occupancy.size() * occupancy_row_bytes;
@@ -303,8 +300,7 @@ std::string_view encode_run_into(std::string& buffer, const run_result& r, std::
   w.f64(r.seconds);
   w.i64(r.steps_done);
   w.u64(r.event_names.size());
-  for (const std::string& name : r.event_names)
-    w.text(name);
+  for (const std::string& name : r.event_names) w.text(name);
   w.u64(r.intrinsic.size());
   for (const intrinsic_row& x : r.intrinsic) {
     w.i64(x.step);
@@ -313,8 +309,7 @@ std::string_view encode_run_into(std::string& buffer, const run_result& r, std::
   }
   w.u64(r.signal_count);
   w.u64(r.intrinsic_raw.size());
-  for (const double x : r.intrinsic_raw)
-    w.f64(x);
+  for (const double x : r.intrinsic_raw) w.f64(x);
   w.u64(r.evaluation.size());
   for (const evaluation_row& x : r.evaluation) {
     w.i64(x.step);
@@ -357,8 +352,8 @@ run_result decode_run(std::string_view bytes, std::string_view variant, std::uin
   record_reader in(body);
   if (in.text() != record_magic) throw std::runtime_error("it is not a run record");
   if (const std::uint64_t format = in.u64(); format != record_format)
-    throw std::runtime_error(
-        fmt::format("it has record format {}, and this imrl reads format {}", format, record_format));
+    throw std::runtime_error(fmt::format("it has record format {}, and this imrl reads format {}", format,
+                                         record_format));
   run_result r;
   const std::string recorded_variant = in.text();
   r.seed = in.u64();
@@ -370,8 +365,7 @@ run_result decode_run(std::string_view bytes, std::string_view variant, std::uin
   r.seconds = in.f64();
   r.steps_done = in.i64();
   r.event_names.resize(in.count(sizeof(std::uint64_t)));
-  for (std::string& name : r.event_names)
-    name = in.text();
+  for (std::string& name : r.event_names) name = in.text();
   r.intrinsic.resize(in.count(intrinsic_row_bytes));
   for (intrinsic_row& x : r.intrinsic) {
     x.step = in.i64();
@@ -380,8 +374,7 @@ run_result decode_run(std::string_view bytes, std::string_view variant, std::uin
   }
   r.signal_count = in.u64();
   r.intrinsic_raw.resize(in.count(sizeof(double)));
-  for (double& x : r.intrinsic_raw)
-    x = in.f64();
+  for (double& x : r.intrinsic_raw) x = in.f64();
   r.evaluation.resize(in.count(evaluation_row_bytes));
   for (evaluation_row& x : r.evaluation) {
     x.step = in.i64();
@@ -419,14 +412,12 @@ void remove_stale_temporaries(const fs::path& dir) {
     if (it->is_regular_file(ec) && name.starts_with('.') && name.find(".tmp-") != std::string::npos)
       stale.push_back(it->path());
   }
-  for (const fs::path& file : stale)
-    fs::remove(file);
+  for (const fs::path& file : stale) fs::remove(file);
 }
 
 /// The figures and comparison of an earlier sweep, which the plotting and comparison scripts wrote.
 void remove_earlier_figures(const fs::path& dir) {
-  for (const char* file : {"comparison.md", "comparison.json"})
-    fs::remove(dir / file);
+  for (const char* file : {"comparison.md", "comparison.json"}) fs::remove(dir / file);
   std::error_code ec;
   std::vector<fs::path> drawn;
   for (fs::directory_iterator it(dir / "figures", ec), end; !ec && it != end; it.increment(ec)) {
@@ -435,8 +426,7 @@ void remove_earlier_figures(const fs::path& dir) {
     if ((name.starts_with("fig") || name.starts_with("compare-")) && (extension == ".png" || extension == ".svg"))
       drawn.push_back(it->path());
   }
-  for (const fs::path& file : drawn)
-    fs::remove(file);
+  for (const fs::path& file : drawn) fs::remove(file);
 }
 
 } // namespace
@@ -445,8 +435,7 @@ run_store run_store::create(const fs::path& dir, const manifest& m, std::string 
   preparing(dir, [&] {
     fs::create_directories(dir);
     fs::remove_all(store_dir(dir));
-    for (const char* file : run_directory_files)
-      fs::remove(dir / file);
+    for (const char* file : run_directory_files) fs::remove(dir / file);
     remove_earlier_figures(dir);
     remove_stale_temporaries(dir);
   });

@@ -34,9 +34,10 @@ public:
   /// a feature that is infinite or NaN.
   observation hold(const observation& o, std::string_view env_id, const char* call, std::int64_t step) {
     if (o.features.size() != features_.size()) {
-      throw plugin_error(
-          std::string(env_id), call,
-          fmt::format("returned {} features, but its spec declares {}", o.features.size(), features_.size()), step);
+      throw plugin_error(std::string(env_id), call,
+                         fmt::format("returned {} features, but its spec declares {}", o.features.size(),
+                                     features_.size()),
+                         step);
     }
     // One test for the whole row, without a branch per feature; the tests are independent of each
     // other (a running sum of x * 0 would chain a floating-point addition through every feature).
@@ -47,9 +48,10 @@ public:
     }
     if (!finite) {
       const auto bad = std::find_if(features_.begin(), features_.end(), [](double x) { return !std::isfinite(x); });
-      throw plugin_error(
-          std::string(env_id), call,
-          fmt::format("returned a non-finite observation (feature {} is {})", bad - features_.begin(), *bad), step);
+      throw plugin_error(std::string(env_id), call,
+                         fmt::format("returned a non-finite observation (feature {} is {})", bad - features_.begin(),
+                                     *bad),
+                         step);
     }
     return observation{o.state, features_};
   }
@@ -81,14 +83,15 @@ run_components create_components(const experiment& exp, std::uint64_t seed) {
   run_components c;
   c.env = exp.environment.library->make_environment(exp.environment.params);
   const environment_spec& spec = c.env->spec();
-  c.agent = exp.learner.library->make_learner(exp.learner.params, learner_context{spec, derive_seed(seed, "learner")});
+  c.agent = exp.learner.library->make_learner(exp.learner.params,
+                                              learner_context{spec, derive_seed(seed, "learner")});
   const predictor* pred = guarded(exp.learner.plugin, "get_predictor", -1, [&] { return c.agent->get_predictor(); });
   const std::uint64_t motivation_seed = derive_seed(seed, "motivation");
   for (std::size_t i = 0; i < exp.motivation.size(); ++i) {
     const component& m = exp.motivation[i];
-    c.signals.push_back(
-        {m.library->make_motivation(m.params, motivation_context{spec, pred, derive_seed(motivation_seed, i)}),
-         signal_combiner(m.weight, m.normalize, m.decay), m.plugin});
+    c.signals.push_back({m.library->make_motivation(
+                             m.params, motivation_context{spec, pred, derive_seed(motivation_seed, i)}),
+                         signal_combiner(m.weight, m.normalize, m.decay), m.plugin});
   }
   return c;
 }
@@ -115,11 +118,10 @@ public:
                                       [&](const feature_spec& f) { return f.name == name; });
       if (found == spec.features.end()) {
         std::vector<std::string> names;
-        for (const feature_spec& f : spec.features)
-          names.push_back(f.name);
+        for (const feature_spec& f : spec.features) names.push_back(f.name);
         throw user_error("run.occupancy",
-                         fmt::format("occupancy feature '{}' is not a feature of {}; its features are {}", name, env_id,
-                                     names.empty() ? "none" : fmt::format("{}", fmt::join(names, ", "))));
+                         fmt::format("occupancy feature '{}' is not a feature of {}; its features are {}", name,
+                                     env_id, names.empty() ? "none" : fmt::format("{}", fmt::join(names, ", "))));
       }
       const double low = std::ceil(found->low);
       const double high = std::floor(found->high);
@@ -129,8 +131,8 @@ public:
                                      "values, at most {} of them",
                                      name, env_id, found->low, found->high, max_occupancy_values));
       const auto values = static_cast<std::size_t>(high - low + 1);
-      tracked_.push_back({static_cast<std::size_t>(found - spec.features.begin()), static_cast<std::int64_t>(low),
-                          counts_.size(), values});
+      tracked_.push_back(
+          {static_cast<std::size_t>(found - spec.features.begin()), static_cast<std::int64_t>(low), counts_.size(), values});
       counts_.resize(counts_.size() + values);
     }
   }
@@ -142,9 +144,10 @@ public:
       const double x = obs.features[f.index];
       const auto slot = static_cast<std::int64_t>(std::llround(x)) - f.low;
       if (x != std::nearbyint(x) || slot < 0 || static_cast<std::size_t>(slot) >= f.values)
-        throw plugin_error(
-            std::string(env_id), "step",
-            fmt::format("returned feature {} = {}, which is not an integer inside its declared bounds", f.index, x), t);
+        throw plugin_error(std::string(env_id), "step",
+                           fmt::format("returned feature {} = {}, which is not an integer inside its declared bounds",
+                                       f.index, x),
+                           t);
       ++counts_[f.offset + static_cast<std::size_t>(slot)];
     }
   }
@@ -187,18 +190,15 @@ public:
     const evaluation_settings& s = exp_.evaluation;
     if (s.policy == policy_request::kind::behavior) {
       std::fill(first_.begin(), first_.end(), 0);
-      run_episode(agent,
-                  policy_request{policy_request::kind::behavior, 0, s.epsilon, derive_seed(episode_seed, "policy")},
+      run_episode(agent, policy_request{policy_request::kind::behavior, 0, s.epsilon, derive_seed(episode_seed, "policy")},
                   episode_seed, whole_catalogue(event_count), at_step);
-      for (event_id e = 0; e < event_count; ++e)
-        out.push_back(row(at_step, e));
+      for (event_id e = 0; e < event_count; ++e) out.push_back(row(at_step, e));
     } else {
       for (event_id e = 0; e < event_count; ++e) {
         std::fill(first_.begin(), first_.end(), 0);
         event_set only;
         only.insert(e);
-        run_episode(agent,
-                    policy_request{policy_request::kind::skill, e, s.epsilon, derive_seed(episode_seed, "policy")},
+        run_episode(agent, policy_request{policy_request::kind::skill, e, s.epsilon, derive_seed(episode_seed, "policy")},
                     episode_seed, only, at_step);
         out.push_back(row(at_step, e));
       }
@@ -212,15 +212,14 @@ private:
     return evaluation_row{at_step, e, first > 0 ? first : horizon, first > 0};
   }
 
-  void run_episode(const learner& agent, const policy_request& request, std::uint64_t episode_seed, event_set wanted,
-                   std::int64_t at_step) {
+  void run_episode(const learner& agent, const policy_request& request, std::uint64_t episode_seed,
+                   event_set wanted, std::int64_t at_step) {
     const std::string_view env_id = exp_.environment.plugin;
     const std::string_view learner_id = exp_.learner.plugin;
-    std::unique_ptr<policy> pi =
-        guarded(learner_id, "make_policy", at_step, [&] { return agent.make_policy(request); });
+    std::unique_ptr<policy> pi = guarded(learner_id, "make_policy", at_step, [&] { return agent.make_policy(request); });
     if (!pi) return; // nothing to evaluate (a skill not formed yet): every wanted event not achieved
-    observation obs = buffer_.hold(guarded(env_id, "reset", at_step, [&] { return env_->reset(episode_seed); }), env_id,
-                                   "reset", at_step);
+    observation obs = buffer_.hold(guarded(env_id, "reset", at_step, [&] { return env_->reset(episode_seed); }),
+                                   env_id, "reset", at_step);
     guarded(learner_id, "policy.begin_episode", at_step, [&] { pi->begin_episode(obs); });
     const action_id action_count = env_->spec().action_count;
     event_set pending = wanted;
@@ -302,8 +301,9 @@ void train(const experiment& exp, std::uint64_t seed, run_result& result, std::a
   const bool counts_occupancy = !exp.occupancy.features.empty();
   observation_buffer buffers[2]{observation_buffer(spec.features.size()), observation_buffer(spec.features.size())};
   int current = 0;
-  observation obs = buffers[current].hold(
-      guarded(env_id, "reset", 0, [&] { return c.env->reset(derive_seed(seed, "environment")); }), env_id, "reset", 0);
+  observation obs =
+      buffers[current].hold(guarded(env_id, "reset", 0, [&] { return c.env->reset(derive_seed(seed, "environment")); }),
+                            env_id, "reset", 0);
   guarded(learner_id, "begin_episode", 0, [&] { c.agent->begin_episode(obs); });
 
   episode_row episode{0, 0, 0, 0.0, 0.0};
@@ -458,8 +458,7 @@ std::vector<run_result> run_sweep(const manifest& m, const sweep_options& option
       }
     };
     std::vector<std::jthread> pool;
-    for (unsigned j = 1; j < jobs; ++j)
-      pool.emplace_back(worker);
+    for (unsigned j = 1; j < jobs; ++j) pool.emplace_back(worker);
     worker();
   }
   if (save_failure) std::rethrow_exception(save_failure);

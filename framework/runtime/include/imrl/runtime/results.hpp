@@ -44,7 +44,8 @@ inline constexpr std::array<const char*, 8> run_directory_files{
 /// achieved and from which it is achieved in at least 8 of the 10 evaluations starting there
 /// (the window is all evaluations when there are fewer than 10). -1 when never acquired.
 /// `achieved` and `steps` are per evaluation, in order.
-[[nodiscard]] std::int64_t acquisition_step(const std::vector<bool>& achieved, const std::vector<std::int64_t>& steps);
+[[nodiscard]] std::int64_t acquisition_step(const std::vector<bool>& achieved,
+                                            const std::vector<std::int64_t>& steps);
 
 /// Linear-interpolation quantile (numpy's default) of `values`; +inf values count as larger
 /// than any other, and a quantile that lands on one is +inf.
@@ -56,7 +57,7 @@ struct provenance_info {
   std::string git_commit;
   std::string compiler;
   std::string command_line;
-  std::string started_at;              ///< UTC, ISO 8601
+  std::string started_at; ///< UTC, ISO 8601
   std::vector<std::string> resumed_at; ///< when the sweep was resumed (--resume), oldest first
   /// When the sweep ran in shards: each shard's record (run_store::shards()); else empty, and
   /// provenance.json has no "shards".
@@ -66,8 +67,8 @@ struct provenance_info {
 /// Everything the run directory holds: manifest.resolved.json, provenance.json, episodes.csv,
 /// intrinsic.csv, evaluation.csv, runs.csv, summary.json and, when the manifest records
 /// occupancy, occupancy.csv.
-void write_run_directory(const std::filesystem::path& dir, const manifest& m, const std::vector<run_result>& results,
-                         const provenance_info& info);
+void write_run_directory(const std::filesystem::path& dir, const manifest& m,
+                         const std::vector<run_result>& results, const provenance_info& info);
 
 /// summary.json's content: per variant and event, acquisition steps over seeds with median and
 /// interquartile range, and the final achievement rate over the last 20 evaluations.

@@ -88,7 +88,8 @@ public:
   void save(const manifest& m, const run_result& r) const;
 
 private:
-  run_store(std::filesystem::path dir, std::string command, std::string started_at, std::vector<std::string> resumed_at)
+  run_store(std::filesystem::path dir, std::string command, std::string started_at,
+            std::vector<std::string> resumed_at)
       : dir_(std::move(dir)), command_(std::move(command)), started_at_(std::move(started_at)),
         resumed_at_(std::move(resumed_at)) {}
   [[nodiscard]] std::filesystem::path record_path(const manifest& m, std::size_t variant_index,

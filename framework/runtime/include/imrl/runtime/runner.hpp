@@ -15,14 +15,14 @@ namespace imrl::runtime {
 
 /// One salient-event occurrence during training (intrinsic.csv).
 struct intrinsic_row {
-  std::int64_t step; ///< training steps taken, this one included (1 for the first)
+  std::int64_t step;  ///< training steps taken, this one included (1 for the first)
   event_id event;
-  double reward; ///< the combined intrinsic reward the learner received at that step
+  double reward;      ///< the combined intrinsic reward the learner received at that step
 };
 
 /// One event at one evaluation (evaluation.csv).
 struct evaluation_row {
-  std::int64_t step; ///< training steps taken before the evaluation
+  std::int64_t step;  ///< training steps taken before the evaluation
   event_id event;
   std::int32_t steps; ///< evaluation steps until the event first occurred, or the horizon
   bool achieved;
@@ -48,9 +48,9 @@ struct occupancy_row {
 /// encode_run): a field added here must be added there too, or a resumed sweep loses it.
 struct run_result {
   std::size_t variant_index = 0;
-  std::uint64_t seed = 0; ///< the seed index
+  std::uint64_t seed = 0;        ///< the seed index
   bool ok = false;
-  std::string error; ///< why it failed, when !ok
+  std::string error;             ///< why it failed, when !ok
   /// Stopped on request (sweep_options::stop) before it finished: neither ok nor failed, never
   /// saved, and run again by a resumed sweep.
   bool interrupted = false;
