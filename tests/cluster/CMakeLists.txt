@@ -8,9 +8,11 @@ set(cluster_test ${CMAKE_CURRENT_SOURCE_DIR}/cluster_test.py)
 set(slurm_sh ${CMAKE_CURRENT_SOURCE_DIR}/slurm.sh)
 set(slurm_dir ${CMAKE_CURRENT_BINARY_DIR}/slurm)
 set(manifest ${PROJECT_SOURCE_DIR}/manifests/compare-motivation.json)
+# The Slurm tests catch tasks while they run: with the robustness tests' world, whose steps sleep.
+set(faulty_world $<TARGET_FILE:robustness_faulty_world>)
 
 add_test(NAME cluster.shards
-         COMMAND ${IMRL_SYSTEM_PYTHON} ${cluster_test} $<TARGET_FILE:imrl> ${manifest} ${slurm_sh} shards_test)
+         COMMAND ${IMRL_SYSTEM_PYTHON} ${cluster_test} $<TARGET_FILE:imrl> ${manifest} ${faulty_world} shards_test)
 set_tests_properties(cluster.shards PROPERTIES TIMEOUT 600 ENVIRONMENT "IMRL_PLUGIN_PATH=")
 
 add_test(NAME cluster.slurm.start COMMAND ${slurm_sh} start ${slurm_dir})
@@ -18,7 +20,7 @@ add_test(NAME cluster.slurm.stop COMMAND ${slurm_sh} stop ${slurm_dir})
 set_tests_properties(cluster.slurm.start PROPERTIES FIXTURES_SETUP slurm TIMEOUT 120)
 set_tests_properties(cluster.slurm.stop PROPERTIES FIXTURES_CLEANUP slurm TIMEOUT 120)
 add_test(NAME cluster.slurm
-         COMMAND ${IMRL_SYSTEM_PYTHON} ${cluster_test} $<TARGET_FILE:imrl> ${manifest} ${slurm_sh} slurm_test)
+         COMMAND ${IMRL_SYSTEM_PYTHON} ${cluster_test} $<TARGET_FILE:imrl> ${manifest} ${faulty_world} slurm_test)
 # One Slurm on fixed ports: its tests run one at a time, and apart from the rest of the suite's
 # load only as far as CTest's -j allows.
 set_tests_properties(cluster.slurm PROPERTIES FIXTURES_REQUIRED slurm RESOURCE_LOCK slurm TIMEOUT 900

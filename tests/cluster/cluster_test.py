@@ -1,7 +1,7 @@
 """Tests of a sweep split between processes: shards (imrl run --shard), gathering (imrl gather),
 status (imrl status) and, against a real single-node Slurm, imrl submit.
 
-Usage: cluster_test.py IMRL_HOST MANIFEST SLURM_SH [unittest arguments, e.g. a test class name]
+Usage: cluster_test.py IMRL_HOST MANIFEST FAULTY_WORLD_PLUGIN [unittest arguments, e.g. a test class name]
 
 The Slurm tests expect the Slurm that `slurm.sh start` started in $IMRL_TEST_SLURM_DIR.
 """
@@ -19,7 +19,7 @@ import unittest
 
 HOST = None  # the imrl host, from the command line
 MANIFEST = None  # manifests/compare-motivation.json
-SLURM_SH = None  # tests/cluster/slurm.sh
+FAULTY_WORLD = None  # the robustness tests' world plugin, whose steps can be made slow
 # compare-motivation shortened: 8 variants x 3 seeds = 24 runs of a fraction of a second each.
 SHORT = ["--set", "/steps=1500", "--set", "/evaluation/every=100", "--seeds", "3"]
 RUNS = 24
@@ -63,6 +63,9 @@ class Scratch(unittest.TestCase):
         # A shared file system on many machines is a folder that everyone can reach.
         os.chmod(self.root, 0o755)
         self.dir = os.path.join(self.root, "run")
+        # The sweep under test: the manifest and its options, and its number of runs.
+        self.sweep = (MANIFEST, *SHORT)
+        self.runs = RUNS
 
     def tearDown(self):
         outcome = getattr(self, "_outcome", None)
@@ -71,9 +74,9 @@ class Scratch(unittest.TestCase):
         if not failed:
             shutil.rmtree(self.root, ignore_errors=True)
 
-    def one_process_reference(self, *extra):
-        """The files of one `imrl run` of the short sweep into self.dir, moved to <root>/reference."""
-        status, out = imrl("run", MANIFEST, *SHORT, *extra, "--no-plot", "--jobs", "2", "--out", self.dir)
+    def one_process_reference(self):
+        """The files of one `imrl run` of the sweep into self.dir, moved to <root>/reference."""
+        status, out = imrl("run", *self.sweep, "--no-plot", "--jobs", "2", "--out", self.dir)
         self.assertEqual(status, 0, out)
         reference = os.path.join(self.root, "reference")
         os.rename(self.dir, reference)
@@ -94,13 +97,13 @@ class Scratch(unittest.TestCase):
             for key in ("started_at", "finished_at", "resumed_at", "command", "shards"):
                 p.pop(key, None)
         self.assertEqual(ours, theirs, "provenance differs in more than its timestamps, command and shards")
-        self.assertEqual(len(records(self.dir)), RUNS)
+        self.assertEqual(len(records(self.dir)), self.runs)
         for folder, _, files in os.walk(self.dir):
             for name in files:
                 self.assertNotIn(".tmp", name, os.path.join(folder, name))
 
     def shard(self, k, n, *extra, env=None):
-        return subprocess.Popen([HOST, "run", MANIFEST, *SHORT, "--jobs", "1", "--out", self.dir, "--shard",
+        return subprocess.Popen([HOST, "run", *self.sweep, "--jobs", "1", "--out", self.dir, "--shard",
                                  f"{k}/{n}", *extra], stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
                                 env=env)
 
@@ -276,12 +279,29 @@ class SlurmScratch(Scratch):
         return subprocess.run(list(args), stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
                               env=self.env, check=False).stdout
 
+    def slow_sweep(self):
+        """A sweep whose tasks run long enough to be caught running: 2 variants x 8 seeds of 2,000
+        steps that sleep 200 us each, about 0.4 s per run and 1.6 s per task."""
+        doc = {"name": "slow",
+               "plugin_path": [os.path.dirname(FAULTY_WORLD)],
+               "environment": {"plugin": "test/faulty-world-v1", "params": {"delay_us": 200}},
+               "learner": {"plugin": "imrl/q-learning-v1", "params": {"alpha": 0.2, "epsilon": 0.2}},
+               "motivation": [{"plugin": "imrl/count-novelty-v1", "params": {"beta": 0.1}, "weight": 0.5}],
+               "steps": 2000, "seeds": {"count": 8, "root": 5}, "evaluation": {"every": 250, "horizon": 20},
+               "variants": {"quiet": {"motivation": []}}}
+        manifest = os.path.join(self.root, "slow.json")
+        with open(manifest, "w", encoding="utf-8") as f:
+            json.dump(doc, f)
+        self.sweep = (manifest,)
+        self.runs = 16
+
     def submit(self, *extra):
-        status, out = imrl("submit", MANIFEST, *SHORT, "--out", self.dir, "--tasks", "4", "--no-plot", *extra,
+        status, out = imrl("submit", *self.sweep, "--out", self.dir, "--tasks", "4", "--no-plot", *extra,
                            env=self.env)
         self.assertEqual(status, 0, out)
         array = int(out.split("array job ")[1].split(":")[0])
         gather = int(out.split("gather job ")[1].split(":")[0])
+        self.submitted = out
         return array, gather
 
     def states(self, job):
@@ -322,6 +342,7 @@ class slurm_test(SlurmScratch):
         self.assertEqual(sum(name.startswith("array-") for name in logs), 4, logs)
 
     def test_a_cancelled_task_cancels_the_gathering_and_resume_completes_it(self):
+        self.slow_sweep()
         reference = self.one_process_reference()
         array, gather = self.submit()
         task = self.wait_running(array)
@@ -338,23 +359,29 @@ class slurm_test(SlurmScratch):
         self.assertTrue(all(m["shard"] == shard for m in report["missing"]))
 
         array, gather = self.submit("--resume")
-        self.assertIn(f"_{shard} ", " ".join(self.states(array)) + " ", self.slurm("squeue"))
+        self.assertIn(f"array job {array}: 1 of 4 tasks (--array={shard})", self.submitted)
         self.wait_gone(array, gather)
         self.assertEqual(self.job_state(gather), "COMPLETED")
         self.assert_same_results(reference, shards=4)
 
     def test_a_task_requeued_while_running_leaves_no_duplicate_nor_torn_run(self):
+        self.slow_sweep()
         reference = self.one_process_reference()
         array, gather = self.submit()
         task = self.wait_running(array)
+        # Once its shard has started in imrl (its record is there), while its runs are going.
+        record = os.path.join(self.dir, ".imrl", "shards", f"{task.split('_')[1]}.json")
+        deadline = time.monotonic() + 60
+        while not os.path.exists(record):
+            self.assertLess(time.monotonic(), deadline, self.slurm("squeue"))
+            time.sleep(0.05)
         self.slurm("scontrol", "requeue", task)
         self.wait_gone(array, gather)
         self.assertEqual(self.job_state(gather), "COMPLETED", self.slurm("scontrol", "show", "job", str(gather)))
         self.assert_same_results(reference, shards=4)
-        shard = json.loads(read(os.path.join(self.dir, ".imrl", "shards", f"{task.split('_')[1]}.json")))
-        self.assertGreaterEqual(len(shard["started_at"]), 1)
+        self.assertEqual(len(json.loads(read(record))["started_at"]), 2, "the task did not start again")
 
 
 if __name__ == "__main__":
-    HOST, MANIFEST, SLURM_SH = sys.argv[1:4]
+    HOST, MANIFEST, FAULTY_WORLD = sys.argv[1:4]
     unittest.main(argv=[sys.argv[0], *sys.argv[4:]], verbosity=2)

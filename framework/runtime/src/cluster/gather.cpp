@@ -16,6 +16,8 @@ manifest recorded_manifest(const fs::path& dir, plugin_resolver& resolver) {
   json doc = recorded;
   if (sweep.contains("plugin_dirs")) doc["plugin_path"] = sweep["plugin_dirs"];
   doc["output"] = fs::absolute(dir).lexically_normal().string();
+  // The resolved manifest writes "no baseline given" as "", which a manifest may not say.
+  if (doc.value("baseline", std::string()).empty()) doc.erase("baseline");
   const manifest_source source{(dir / run_store_folder / "sweep.json").string(), doc.dump(2), dir};
   manifest m = resolve_manifest(doc, source, resolver);
   // The manifest exactly as the runs recorded it: the result files say what the sweep ran.
