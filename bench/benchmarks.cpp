@@ -283,6 +283,7 @@ const std::vector<group>& groups() {
       {"sweep", "100 seeds of the paper's experiment with the imrl command, --jobs 1 and 2", sweep},
       {"rooms", "cost per agent step as the playworld's rooms grow from 5x5 to 50x50", room_scaling},
       {"events", "cost per agent step as the number of salient events (options) grows", event_scaling},
+      {"cluster", "imrl gather of a 2,000-run directory against imrl run's writing of the same files", gathering},
   };
   return all;
 }

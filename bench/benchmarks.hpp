@@ -40,6 +40,9 @@ struct group {
   void (*run)(const context&, const reporter&);
 };
 
+/// The cluster group (cluster.cpp): imrl gather of a 2,000-run directory against imrl run's writing.
+void gathering(const context& ctx, const reporter& report);
+
 /// Every group, in the order they run.
 [[nodiscard]] const std::vector<group>& groups();
 
