@@ -10,10 +10,13 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <bit>
 #include <cmath>
 #include <cstring>
 #include <limits>
+#include <thread>
+#include <vector>
 
 namespace {
 
@@ -319,6 +322,71 @@ TEST_F(RunStore, WritesAtomicallyOverAnOldFile) {
   } catch (const user_error& e) {
     EXPECT_EQ(std::string(e.what()),
               "[imrl.io.write] cannot write " + (root_ / "missing" / "a.txt").string() + ": No such file or directory");
+  }
+}
+
+TEST_F(RunStore, AFileThatManyWritersRaceToCreateGoesToOneOfThemWhole) {
+  const fs::path file = path("out/sweep.json");
+  constexpr int writers = 8;
+  std::vector<int> created(writers, 0);
+  {
+    std::vector<std::jthread> racing;
+    for (int w = 0; w < writers; ++w)
+      racing.emplace_back([&, w] {
+        const std::string contents(std::size_t{1} << 16, static_cast<char>('a' + w));
+        created[static_cast<std::size_t>(w)] = create_file_atomically(file, contents) ? 1 : 0;
+      });
+  }
+  EXPECT_EQ(std::count(created.begin(), created.end(), 1), 1);
+  const std::string contents = read_file(file);
+  ASSERT_EQ(contents.size(), std::size_t{1} << 16);
+  const auto winner = static_cast<char>('a' + (std::find(created.begin(), created.end(), 1) - created.begin()));
+  EXPECT_EQ(contents, std::string(std::size_t{1} << 16, winner));
+  EXPECT_FALSE(create_file_atomically(file, "late\n"));
+  EXPECT_EQ(read_file(file), contents);
+  for (const auto& item : fs::directory_iterator(file.parent_path())) EXPECT_EQ(item.path(), file);
+}
+
+TEST_F(RunStore, ARunSavedTwiceKeepsItsFirstRecord) {
+  const fs::path dir = root_ / "run";
+  const imrl::runtime::manifest m = resolve_linked(faulty_manifest(nlohmann::json::object()), dir);
+  const run_store store = run_store::join(dir, m, {0, 2}, "imrl run --shard 0/2", "t0");
+  run_result first = awkward_result();
+  first.seed = 1;
+  store.save(m, first);
+  run_result again = first;
+  again.seconds = 99.0; // the same run finished a second time, by a requeued task
+  store.save(m, again);
+  expect_identical(*store.load(m, 0, 1), first);
+}
+
+TEST_F(RunStore, ShardsJoinTheSweepTheFirstOneRecordedAndRefuseAnother) {
+  const fs::path dir = root_ / "run";
+  const imrl::runtime::manifest m = resolve_linked(faulty_manifest(nlohmann::json::object()), dir);
+  static_cast<void>(run_store::join(dir, m, {1, 3}, "shard 1", "t1"));
+  static_cast<void>(run_store::join(dir, m, {0, 3}, "shard 0", "t0"));
+  const run_store opened = run_store::open(dir, m);
+  EXPECT_EQ(opened.shard_count(), 3U);
+  EXPECT_EQ(opened.command(), "shard 1");
+  ASSERT_EQ(opened.shards().size(), 2U);
+  EXPECT_EQ(opened.shards()[0]["command"], "shard 0");
+  EXPECT_EQ(opened.shards()[1]["started_at"], nlohmann::json::array({"t1"}));
+
+  nlohmann::json other = faulty_manifest(nlohmann::json::object());
+  other["steps"] = 999;
+  const imrl::runtime::manifest changed = resolve_linked(other, dir);
+  try {
+    static_cast<void>(run_store::join(dir, changed, {2, 3}, "shard 2", "t2"));
+    FAIL() << "a shard of another sweep joined";
+  } catch (const user_error& e) {
+    EXPECT_EQ(e.id(), "shard.mismatch");
+    EXPECT_NE(std::string(e.what()).find("/steps: "), std::string::npos) << e.what();
+  }
+  try {
+    static_cast<void>(run_store::join(dir, m, {0, 2}, "shard 0 of 2", "t3"));
+    FAIL() << "a shard of another split joined";
+  } catch (const user_error& e) {
+    EXPECT_EQ(e.id(), "shard.count_mismatch");
   }
 }
 
