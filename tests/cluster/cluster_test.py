@@ -111,7 +111,8 @@ class Scratch(unittest.TestCase):
 class shards_test(Scratch):
     def test_four_shards_at_once_then_gather_give_the_files_of_one_process(self):
         reference = self.one_process_reference()
-        shards = [self.shard(k, 4) for k in range(4)]
+        # One of them with each run in a process of its own: the same records.
+        shards = [self.shard(k, 4, *(["--isolate"] if k == 1 else [])) for k in range(4)]
         for k, p in enumerate(shards):
             out, _ = p.communicate()
             self.assertEqual(p.returncode, 0, f"shard {k}: {out}")
@@ -232,6 +233,31 @@ class shards_test(Scratch):
         self.assertEqual(done.returncode, 2, done.stdout)
         self.assertIn("[imrl.shard.mismatch]", done.stdout)
         self.assertIn("plugin imrl/playworld-v1 sha256:", done.stdout)
+
+    def test_submit_dry_run_writes_plain_scripts_and_submits_nothing(self):
+        env = {**os.environ, "PATH": "/nonexistent"}  # no sbatch to be found, none needed
+        status, out = imrl("submit", MANIFEST, *SHORT, "--out", self.dir, "--tasks", "4", "--dry-run",
+                           "--sbatch=--time=00:10:00", "--sbatch=--mem=1G", env=env)
+        self.assertEqual(status, 0, out)
+        array = read(os.path.join(self.dir, "slurm", "array.sbatch")).decode()
+        gather = read(os.path.join(self.dir, "slurm", "gather.sbatch")).decode()
+        logs = os.path.join(self.dir, "slurm", "logs")
+        self.assertTrue(os.path.isdir(logs))
+        for line in ("#SBATCH --array=0-3", f"#SBATCH --output={logs}/array-%A_%a.out", "#SBATCH --requeue",
+                     "#SBATCH --job-name=imrl-compare-motivation", "#SBATCH --time=00:10:00", "#SBATCH --mem=1G",
+                     "export IMRL_SHARD_COUNT=4",
+                     f"exec {os.path.abspath(HOST)} run {os.path.abspath(MANIFEST)} --set /steps=1500 --set "
+                     f"/evaluation/every=100 --seeds 3 --out {self.dir} --shard auto --resume"):
+            self.assertIn(line + "\n", array)
+        for line in ("#SBATCH --job-name=imrl-compare-motivation-gather", f"#SBATCH --output={logs}/gather-%j.out",
+                     "#SBATCH --time=00:10:00", f"exec {os.path.abspath(HOST)} gather {self.dir}"):
+            self.assertIn(line + "\n", gather)
+        self.assertIn("--dependency=afterok:<array job id> --kill-on-invalid-dep=yes", out)
+        self.assertFalse(os.path.exists(os.path.join(self.dir, ".imrl")), "a dry run started the sweep")
+
+        status, out = imrl("submit", MANIFEST, *SHORT, "--out", self.dir, "--tasks", "25", "--dry-run")
+        self.assertEqual(status, 2, out)
+        self.assertIn("[imrl.submit.tasks] --tasks 25: the sweep has 24 runs", out)
 
     def test_bad_shard_values_exit_2_saying_what_is_expected(self):
         env = {k: v for k, v in os.environ.items() if not k.startswith("SLURM_") and k != "IMRL_SHARD_COUNT"}
