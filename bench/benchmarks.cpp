@@ -1,6 +1,7 @@
 #include "benchmarks.hpp"
 
 #include "event_grid.hpp"
+#include "cluster.hpp"
 #include "signals.hpp"
 
 #include <imrl/random.hpp>
@@ -285,6 +286,7 @@ const std::vector<group>& groups() {
       {"rooms", "cost per agent step as the playworld's rooms grow from 5x5 to 50x50", room_scaling},
       {"events", "cost per agent step as the number of salient events (options) grows", event_scaling},
       {"signals", "feature-space signals' cost per step on 16 features; RND against PyTorch", feature_signal_costs},
+      {"cluster", "imrl gather of a 2,000-run directory against imrl run's writing of the same files", gathering},
   };
   return all;
 }

@@ -3,10 +3,12 @@
 #include "imrl_build_info.hpp"
 
 #include <imrl/plugin.hpp>
+#include <imrl/runtime/digest.hpp>
 
 #include <boost/dll/runtime_symbol_info.hpp>
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <cstdlib>
 
 namespace imrl::host {
@@ -68,6 +70,31 @@ int draw_figures(const fs::path& run_dir) {
     return exit_failed;
   }
   return exit_ok;
+}
+
+int write_results(const runtime::manifest& m, const std::vector<runtime::run_result>& results,
+                  const runtime::provenance_info& info, bool plot) {
+  runtime::write_run_directory(m.output, m, results, info);
+  int plotted = plot ? draw_figures(m.output) : exit_ok;
+  // With variants, their comparison over seeds follows the figures; without plotting, neither.
+  if (plotted == exit_ok && plot && m.variants.size() > 1) plotted = compare_variants(m.output, "");
+  // The result itself, from the files just written: what `imrl summary` prints again.
+  fmt::print("{}", runtime::format_digest(runtime::read_results_digest(m.output)));
+  const auto failed = static_cast<std::size_t>(
+      std::count_if(results.begin(), results.end(), [](const runtime::run_result& r) { return !r.ok && !r.missing; }));
+  const auto ok = static_cast<std::size_t>(
+      std::count_if(results.begin(), results.end(), [](const runtime::run_result& r) { return r.ok; }));
+  if (failed > 0) {
+    for (const auto& r : results) {
+      if (!r.ok && !r.missing)
+        fmt::print(stderr, "  {} seed {}: {}\n", m.variants[r.variant_index].variant, r.seed, r.error);
+    }
+    fmt::print(stderr, "imrl: {} of {} runs failed, {} ok; every finished run is written to {} (reasons in runs.csv)\n",
+               failed, results.size(), ok, m.output.string());
+    return exit_failed;
+  }
+  fmt::print("run directory: {}\n", m.output.string());
+  return plotted;
 }
 
 } // namespace imrl::host

@@ -124,7 +124,7 @@ nlohmann::json summarize(const manifest& m, const std::vector<run_result>& resul
       if (r.variant_index != v) continue;
       if (r.ok) {
         runs.push_back(&r);
-      } else {
+      } else if (!r.missing) {
         failed.push_back({{"variant", m.variants[v].variant}, {"seed", r.seed}, {"reason", r.error}});
       }
     }
@@ -248,7 +248,10 @@ void write_run_directory(const std::filesystem::path& dir, const manifest& m, co
   std::string runs = "variant,seed,status,reason,seconds\n";
   for (const run_result& r : results) {
     fmt::format_to(std::back_inserter(runs), "{},{},{},{},{:.3f}\n", m.variants[r.variant_index].variant, r.seed,
-                   r.ok ? "ok" : "failed", csv_field(r.error), r.seconds);
+                   r.ok        ? "ok"
+                   : r.missing ? "missing"
+                               : "failed",
+                   csv_field(r.error), r.seconds);
   }
   write_file_atomically(dir / "runs.csv", runs);
   write_file_atomically(dir / "summary.json", summarize(m, results).dump(2) + "\n");
@@ -270,16 +273,18 @@ void write_run_directory(const std::filesystem::path& dir, const manifest& m, co
     add_plugin(e.learner);
     for (const component& c : e.motivation) add_plugin(c);
   }
-  const nlohmann::json provenance = {{"host_version", info.host_version},
-                                     {"git_commit", info.git_commit},
-                                     {"compiler", info.compiler},
-                                     {"command", info.command_line},
-                                     {"started_at", info.started_at},
-                                     {"resumed_at", info.resumed_at},
-                                     {"finished_at", utc_timestamp()},
-                                     {"root_seed", m.root_seed},
-                                     {"seeds", m.seeds},
-                                     {"plugins", plugins}};
+  nlohmann::json provenance = {{"host_version", info.host_version},
+                               {"git_commit", info.git_commit},
+                               {"compiler", info.compiler},
+                               {"command", info.command_line},
+                               {"started_at", info.started_at},
+                               {"resumed_at", info.resumed_at},
+                               {"shards", info.shards},
+                               {"finished_at", utc_timestamp()},
+                               {"root_seed", m.root_seed},
+                               {"seeds", m.seeds},
+                               {"plugins", plugins}};
+  if (info.shards.empty()) provenance.erase("shards");
   write_file_atomically(dir / "provenance.json", provenance.dump(2) + "\n");
 }
 

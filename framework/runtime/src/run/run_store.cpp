@@ -146,6 +146,7 @@ std::string read_whole_file(const fs::path& file) {
 
 fs::path store_dir(const fs::path& dir) { return dir / run_store_folder; }
 fs::path sweep_file(const fs::path& dir) { return store_dir(dir) / "sweep.json"; }
+fs::path shards_dir(const fs::path& dir) { return store_dir(dir) / "shards"; }
 
 /// Every plugin of `m` by id: its version and the SHA-256 of its file ("" when linked in).
 json plugin_identities(const manifest& m) {
@@ -218,6 +219,17 @@ std::vector<std::string> differences(const json& stored, const manifest& m, cons
   return found;
 }
 
+/// differences(), the first few of them, in one line; "" when there are none.
+std::string listed_differences(const json& stored, const manifest& m) {
+  const std::vector<std::string> found = differences(stored, m, plugin_identities(m));
+  constexpr std::size_t listed = 8;
+  std::string list;
+  for (std::size_t i = 0; i < std::min(listed, found.size()); ++i)
+    list += (i ? "; " : "") + found[i];
+  if (found.size() > listed) list += fmt::format("; and {} more", found.size() - listed);
+  return list;
+}
+
 json read_sweep(const fs::path& dir) {
   const fs::path file = sweep_file(dir);
   const json sweep = json::parse(read_whole_file(file), nullptr, false);
@@ -232,6 +244,34 @@ json read_sweep(const fs::path& dir) {
 
 void write_sweep(const fs::path& dir, const json& sweep) {
   write_file_atomically(sweep_file(dir), sweep.dump(2) + "\n");
+}
+
+json new_sweep(const manifest& m, const std::string& command, const std::string& started_at) {
+  json plugin_dirs = json::array();
+  for (const fs::path& p : m.plugin_path)
+    plugin_dirs.push_back(p.string());
+  return {{"format", sweep_format},          {"manifest", m.resolved}, {"plugin_dirs", plugin_dirs},
+          {"plugins", plugin_identities(m)}, {"command", command},     {"started_at", started_at},
+          {"resumed_at", json::array()}};
+}
+
+/// Each shard's record in `dir`, by shard index; every record is written whole, so one that does
+/// not parse is not a shard's.
+json read_shards(const fs::path& dir) {
+  std::map<std::size_t, json> found;
+  std::error_code ec;
+  for (fs::directory_iterator it(shards_dir(dir), ec), end; !ec && it != end; it.increment(ec)) {
+    if (it->path().extension() != ".json") continue;
+    json record = json::parse(read_whole_file(it->path()), nullptr, false);
+    if (record.is_object() && record.contains("shard") && record["shard"].is_number_unsigned()) {
+      const auto index = record["shard"].get<std::size_t>();
+      found[index] = std::move(record);
+    }
+  }
+  json shards = json::array();
+  for (auto& [index, record] : found)
+    shards.push_back(std::move(record));
+  return shards;
 }
 
 /// Runs a filesystem step, reporting its failure as user_error "io.write".
@@ -452,10 +492,74 @@ run_store run_store::create(const fs::path& dir, const manifest& m, std::string 
     remove_stale_temporaries(dir);
   });
   make_record_folders(dir, m);
-  const json sweep = {{"format", sweep_format},   {"manifest", m.resolved},     {"plugins", plugin_identities(m)},
-                      {"command", command},       {"started_at", started_at}, {"resumed_at", json::array()}};
-  write_sweep(dir, sweep);
+  write_sweep(dir, new_sweep(m, command, started_at));
   return run_store(dir, std::move(command), std::move(started_at), {});
+}
+
+run_store run_store::join(const fs::path& dir, const manifest& m, shard part, std::string command,
+                          std::string started_at) {
+  preparing(dir, [&] { fs::create_directories(shards_dir(dir)); });
+  // The first shard to come names the sweep; every other one is checked against it. Nothing else
+  // is written to sweep.json while shards run, so no shard's write can undo another's.
+  json sweep = new_sweep(m, command, started_at);
+  sweep["shards"] = part.count;
+  if (!create_file_atomically(sweep_file(dir), sweep.dump(2) + "\n")) {
+    sweep = read_sweep(dir);
+    if (const std::string found = listed_differences(sweep, m); !found.empty())
+      throw user_error("shard.mismatch",
+                       fmt::format("shard {}/{} refused: the sweep in {} was started with other values ({}); run "
+                                   "every shard with the same manifest, --set and --seeds options, the same imrl "
+                                   "and the same plugin files, or give this sweep another --out",
+                                   part.index, part.count, dir.string(), found));
+    const json stored_count = member_or(sweep, "shards", json(std::size_t{0}));
+    if (stored_count != 0 && stored_count != part.count)
+      throw user_error("shard.count_mismatch",
+                       fmt::format("shard {}/{} refused: the sweep in {} is split into {} shards, not {}; use "
+                                   "--shard K/{}",
+                                   part.index, part.count, dir.string(), stored_count.dump(), part.count,
+                                   stored_count.dump()));
+  }
+  make_record_folders(dir, m);
+
+  // This shard's own record, for provenance and `imrl status`: only this shard writes it.
+  const fs::path record = shards_dir(dir) / fmt::format("{}.json", part.index);
+  json previous = json::object();
+  std::error_code ec;
+  if (fs::is_regular_file(record, ec)) previous = json::parse(read_whole_file(record), nullptr, false);
+  json starts = member_or(previous, "started_at", json::array());
+  starts.push_back(started_at);
+  write_file_atomically(
+      record,
+      json{{"shard", part.index}, {"count", part.count}, {"command", command}, {"started_at", starts}}.dump(2) + "\n");
+  return run_store(dir, member_or(sweep, "command", "").get<std::string>(),
+                   member_or(sweep, "started_at", "").get<std::string>(), {});
+}
+
+json run_store::recorded_sweep(const fs::path& dir) {
+  std::error_code ec;
+  if (!fs::is_regular_file(sweep_file(dir), ec))
+    throw user_error("run.not_resumable",
+                     fmt::format("{} holds no sweep ({}/sweep.json is missing): give the run directory that "
+                                 "`imrl run` or its shards wrote",
+                                 dir.string(), run_store_folder));
+  return read_sweep(dir);
+}
+
+run_store run_store::open(const fs::path& dir, const manifest& m) {
+  json sweep = recorded_sweep(dir);
+  if (const std::string found = listed_differences(sweep, m); !found.empty())
+    throw user_error("run.resume_mismatch",
+                     fmt::format("cannot read the runs of {}: they were run with other values than these ({}); "
+                                 "the plugin files here must be those the runs used",
+                                 dir.string(), found));
+  std::vector<std::string> resumes;
+  for (const json& at : member_or(sweep, "resumed_at", json::array()))
+    if (at.is_string()) resumes.push_back(at.get<std::string>());
+  run_store store(dir, member_or(sweep, "command", "").get<std::string>(),
+                  member_or(sweep, "started_at", "").get<std::string>(), std::move(resumes));
+  store.shard_count_ = member_or(sweep, "shards", json(std::size_t{1})).get<std::size_t>();
+  store.shards_ = read_shards(dir);
+  return store;
 }
 
 run_store run_store::resume(const fs::path& dir, const manifest& m, std::string resumed_at) {
@@ -466,18 +570,12 @@ run_store run_store::resume(const fs::path& dir, const manifest& m, std::string 
                                  "--resume to start the sweep there",
                                  dir.string(), run_store_folder));
   json sweep = read_sweep(dir);
-  const std::vector<std::string> found = differences(sweep, m, plugin_identities(m));
-  if (!found.empty()) {
-    constexpr std::size_t listed = 8;
-    std::string list;
-    for (std::size_t i = 0; i < std::min(listed, found.size()); ++i) list += (i ? "; " : "") + found[i];
-    if (found.size() > listed) list += fmt::format("; and {} more", found.size() - listed);
+  if (const std::string found = listed_differences(sweep, m); !found.empty())
     throw user_error("run.resume_mismatch",
                      fmt::format("cannot resume {}: its sweep was started with other values ({}); resume it with "
                                  "the manifest and --set/--seeds options it was started with, or start it over "
                                  "with --force",
-                                 dir.string(), list));
-  }
+                                 dir.string(), found));
   preparing(dir, [&] { remove_stale_temporaries(dir); });
   make_record_folders(dir, m);
   std::vector<std::string> resumes;
@@ -529,8 +627,11 @@ std::optional<run_result> run_store::load(const manifest& m, std::size_t variant
 void run_store::save(const manifest& m, const run_result& r) const {
   // Buffers per thread, as long as the longest record they have held.
   thread_local std::string buffer, packed;
-  write_file_atomically(record_path(m, r.variant_index, r.seed),
-                        pack_record_into(packed, encode_run_into(buffer, r, m.variants.at(r.variant_index).variant)));
+  // A run saved already (by a task that was requeued, or two shards given the same index) keeps
+  // its first record: both are records of the same run.
+  static_cast<void>(
+      create_file_atomically(record_path(m, r.variant_index, r.seed),
+                             pack_record_into(packed, encode_run_into(buffer, r, m.variants.at(r.variant_index).variant))));
 }
 
 } // namespace imrl::runtime

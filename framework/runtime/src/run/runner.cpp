@@ -551,24 +551,26 @@ run_result run_one(const experiment& exp, std::uint64_t root_seed, std::uint64_t
 
 std::vector<run_result> run_sweep(const manifest& m, const sweep_options& options) {
   const std::size_t per_variant = m.seeds.size();
-  const std::size_t total = m.variants.size() * per_variant;
-  std::vector<run_result> results(total);
+  std::vector<run_result> results;
   std::vector<pending_run> pending;
-  for (std::size_t i = 0; i < total; ++i) {
+  for (std::size_t i = 0; i < m.variants.size() * per_variant; ++i) {
+    if (!options.part.holds(i)) continue;
     const std::size_t v = i / per_variant;
     const std::uint64_t seed = m.seeds[i % per_variant];
     if (options.store != nullptr) {
       if (std::optional<run_result> saved = options.store->load(m, v, seed)) {
-        results[i] = std::move(*saved);
+        results.push_back(std::move(*saved));
         continue;
       }
     }
     // Until it has run, a run is one that a stop leaves undone.
-    results[i].variant_index = v;
-    results[i].seed = seed;
-    results[i].interrupted = true;
-    pending.push_back({i, v, seed});
+    pending.push_back({results.size(), v, seed});
+    run_result& undone = results.emplace_back();
+    undone.variant_index = v;
+    undone.seed = seed;
+    undone.interrupted = true;
   }
+  const std::size_t total = results.size();
 
   std::size_t done = total - pending.size();
   std::mutex report_lock;

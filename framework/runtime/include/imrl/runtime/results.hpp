@@ -21,6 +21,12 @@ namespace imrl::runtime {
 /// instead. Throws user_error "io.write".
 void write_file_atomically(const std::filesystem::path& file, std::string_view contents);
 
+/// Gives `file` the contents `contents` unless it exists: true when it was created, false when a
+/// file of that name was there already (it is left as it was). Many processes, on one machine or
+/// on several sharing a file system, may race to create one file: exactly one wins, and the file
+/// appears complete or not at all. Throws user_error "io.write".
+[[nodiscard]] bool create_file_atomically(const std::filesystem::path& file, std::string_view contents);
+
 /// Receives a file's contents piece by piece, in order.
 using content_sink = std::function<void(std::string_view piece)>;
 /// As above, for contents that `produce` hands to its sink in pieces, so that a large file is never
@@ -53,6 +59,9 @@ struct provenance_info {
   std::string command_line;
   std::string started_at; ///< UTC, ISO 8601
   std::vector<std::string> resumed_at; ///< when the sweep was resumed (--resume), oldest first
+  /// When the sweep ran in shards: each shard's record (run_store::shards()); else empty, and
+  /// provenance.json has no "shards".
+  nlohmann::json shards = nlohmann::json::array();
 };
 
 /// Everything the run directory holds: manifest.resolved.json, provenance.json, episodes.csv,
