@@ -63,6 +63,21 @@ constexpr param_spec parameters[] = {
      .default_json = "true",
      .description = "Whether s_t joins an option's initiation set when s_t+1 is one of its termination "
                     "states, not only when s_t+1 is in the set (false: the paper's rule exactly)"},
+    {.name = "behavior_chooses_options",
+     .type = param_type::boolean,
+     .default_json = "true",
+     .description = "Whether the behaviour may choose options besides primitive actions (the paper: true); "
+                    "false leaves Q_B over the primitives, the options still learned as models and skills"},
+    {.name = "options_call_options",
+     .type = param_type::boolean,
+     .default_json = "true",
+     .description = "Whether an option's policy may call other options besides primitive actions (the "
+                    "paper: true)"},
+    {.name = "reward_model_intrinsic",
+     .type = param_type::boolean,
+     .default_json = "false",
+     .description = "Whether the reward model R^o that the behaviour plans with carries intrinsic reward "
+                    "besides extrinsic (the paper: false, extrinsic only); option policies never see it"},
 };
 
 constexpr const char* provided[] = {predictor_capability, skill_policy_capability};
@@ -80,6 +95,9 @@ options_config config_from_json(const nlohmann::json& params) {
   c.initial_option_value = params.at("initial_option_value").get<double>();
   c.option_extrinsic_reward = params.at("option_extrinsic_reward").get<bool>();
   c.initiation_from_termination = params.at("initiation_from_termination").get<bool>();
+  c.behavior_chooses_options = params.at("behavior_chooses_options").get<bool>();
+  c.options_call_options = params.at("options_call_options").get<bool>();
+  c.reward_model_intrinsic = params.at("reward_model_intrinsic").get<bool>();
   return c;
 }
 
@@ -92,7 +110,8 @@ void execution_stack::push(event_id e) noexcept {
 }
 
 void execution_stack::truncate(int level) noexcept {
-  while (size_ > level) members_ &= ~bit(items_[static_cast<std::size_t>(--size_)]);
+  while (size_ > level)
+    members_ &= ~bit(items_[static_cast<std::size_t>(--size_)]);
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -106,7 +125,7 @@ public:
   void begin_episode(const observation&) override { stack_.clear(); }
   action_id act(const observation& obs) override {
     learner_.check_state(obs.state, "behavior policy act");
-    return learner_.behave(stack_, obs.state, rng_, epsilon_).action;
+    return learner_.behave(stack_, obs.state, rng_, epsilon_, nullptr).action;
   }
 
 private:
@@ -142,19 +161,24 @@ options_learner::options_learner(const options_config& config, const environment
       event_count_(static_cast<event_id>(env.events.size())), rng_(seed) {
   if (state_count_ <= 0)
     throw std::invalid_argument("imrl/options-v1 is tabular and needs an environment with at least one "
-                                "state (state_count is " + std::to_string(state_count_) + ").");
+                                "state (state_count is " +
+                                std::to_string(state_count_) + ").");
   if (state_count_ >= state_id{std::numeric_limits<std::uint32_t>::max()})
     throw std::invalid_argument("imrl/options-v1 is tabular and supports fewer than 2^32 - 1 states (state_count "
-                                "is " + std::to_string(state_count_) + ").");
+                                "is " +
+                                std::to_string(state_count_) + ").");
   if (action_count_ <= 0)
     throw std::invalid_argument("imrl/options-v1 needs an environment with at least one action "
-                                "(action_count is " + std::to_string(action_count_) + ").");
+                                "(action_count is " +
+                                std::to_string(action_count_) + ").");
   if (env.events.size() > static_cast<std::size_t>(max_events))
     throw std::invalid_argument("imrl/options-v1 supports at most " + std::to_string(max_events) +
-                                " salient events; the environment declares " +
-                                std::to_string(env.events.size()) + ".");
+                                " salient events; the environment declares " + std::to_string(env.events.size()) + ".");
   columns_ = static_cast<std::size_t>(action_count_) + static_cast<std::size_t>(event_count_);
+  option_width_ = columns_ + (config_.reward_model_intrinsic ? 3 : 2);
   stride_ = slot(event_count_);
+  behavior_options_ = config_.behavior_chooses_options ? ~std::uint64_t{0} : 0;
+  callable_options_ = config_.options_call_options ? ~std::uint64_t{0} : 0;
   // Chunks of about 64 KiB and at least one row: small enough that a run stores little more than
   // the states it sees, large enough that a chunk is rarely allocated.
   const std::size_t row_bytes = stride_ * sizeof(double);
@@ -166,9 +190,12 @@ options_learner::options_learner(const options_config& config, const environment
             config_.initial_option_behavior_value);
   // No option is available anywhere yet, so each state's best behaviour value is a primitive's.
   pristine_[columns_] = config_.initial_behavior_value;
-  for (event_id e = 0; e < event_count_; ++e) pristine_[slot(e) + columns_ + 1] = 0.0;
+  for (event_id e = 0; e < event_count_; ++e)
+    std::fill(pristine_.begin() + static_cast<std::ptrdiff_t>(slot(e) + columns_ + 1),
+              pristine_.begin() + static_cast<std::ptrdiff_t>(slot(e) + option_width_), 0.0);
   row_of_.assign(static_cast<std::size_t>(state_count_), 0);
   options_.resize(static_cast<std::size_t>(event_count_));
+  calls_.assign(static_cast<std::size_t>(event_count_) * static_cast<std::size_t>(event_count_), 0);
 }
 
 void options_learner::check_state(state_id s, const char* call) const {
@@ -207,8 +234,10 @@ void options_learner::begin_episode(const observation& first) {
 
 action_id options_learner::act(const observation& obs) {
   check_state(obs.state, "act");
-  const decision d = behave(running_, obs.state, rng_, config_.epsilon);
+  const decision d = behave(running_, obs.state, rng_, config_.epsilon, calls_.data());
+  if (d.by_behavior) ++decisions_;
   if (d.started >= 0) ++option(d.started).invocations;
+  event_set(running_.members()).for_each([&](event_id e) { ++option(e).steps_executed; });
   return d.action;
 }
 
@@ -224,7 +253,8 @@ void options_learner::observe(const transition& t) {
   const std::uint64_t catalogue = event_count_ == max_events ? ~std::uint64_t{0} : bit(event_count_) - 1;
   if ((t.events.bits() & ~catalogue) != 0)
     throw std::invalid_argument("imrl/options-v1 observe: the step reports an event outside the "
-                                "environment's catalogue of " + std::to_string(event_count_) + " events.");
+                                "environment's catalogue of " +
+                                std::to_string(event_count_) + " events.");
 
   // Both rows are stored before any is read, so the references below stay valid for the step.
   const std::uint32_t s_row = store(s);
@@ -241,7 +271,7 @@ void options_learner::observe(const transition& t) {
   std::uint64_t greedy = 0;
   before.for_each([&](event_id e) {
     std::uint64_t asked = bit(e);
-    if (is_greedy(e, here, available_before, a, asked)) greedy |= bit(e);
+    if (is_greedy(e, here, callable(available_before), a, asked)) greedy |= bit(e);
   });
 
   // Step 1: options for events seen for the first time; new termination states for known ones.
@@ -260,12 +290,11 @@ void options_learner::observe(const transition& t) {
     option_model& o = option(e);
     const bool next_starts = (there_flags.available & bit(e)) != 0;
     const bool next_ends = (there_flags.ends & bit(e)) != 0;
-    if ((here_flags.available & bit(e)) == 0 &&
-        (next_starts || (config_.initiation_from_termination && next_ends))) {
+    if ((here_flags.available & bit(e)) == 0 && (next_starts || (config_.initiation_from_termination && next_ends))) {
       here_flags.available |= bit(e);
       ++o.initiation_size;
     }
-    if ((greedy & bit(e)) != 0) update_model(e, s_row, next_row, t.reward_ext, continuation);
+    if ((greedy & bit(e)) != 0) update_model(e, s_row, next_row, t.reward_ext, t.reward_int, continuation);
   });
 
   // Step 3: behaviour values. Every max on a right-hand side reads the values as they stood before
@@ -278,11 +307,14 @@ void options_learner::observe(const transition& t) {
   double before_update = q_sa;
   q_sa += config_.alpha * (t.reward_ext + t.reward_int + config_.gamma * continuation * there[columns_] - q_sa);
   changes.note(behavior_max, before_update, q_sa, here[columns_], false);
-  event_set(existing_.bits() & here_flags.available).for_each([&](event_id e) {
+  // The intrinsic reward model, when there is one, is the column after the extrinsic one.
+  const std::size_t planned_rewards = config_.reward_model_intrinsic ? 2 : 1;
+  event_set(existing_.bits() & behavior_choices(here_flags.available)).for_each([&](event_id e) {
     const option_model& o = option(e);
     const std::size_t k_count = o.terminations.size();
     const double* p = model_row(o, s_row);
     double target = here[slot(e) + columns_ + 1];
+    if (planned_rewards == 2) target += here[slot(e) + columns_ + 2];
     for (std::size_t k = 0; k < k_count; ++k)
       if (p[k] != 0.0) target += p[k] * o.termination_values[k][columns_];
     double& q_so = here[column_of_option(e)];
@@ -338,23 +370,31 @@ void options_learner::add_termination(event_id e, std::uint32_t x_row, state_id 
 }
 
 void options_learner::update_model(event_id e, std::uint32_t s_row, std::uint32_t next_row, double reward_ext,
-                                   double continuation) noexcept {
+                                   double reward_int, double continuation) noexcept {
   const double alpha = config_.alpha;
   const double gamma = config_.gamma;
   option_model& o = option(e);
   const std::size_t k_count = o.terminations.size();
   double* p = model_row(o, s_row);
-  double& reward = row_at(s_row)[slot(e) + columns_ + 1];
+  double* rewards = row_at(s_row) + slot(e) + columns_ + 1;
+  // R^o is rewards[0]; with reward_model_intrinsic, its intrinsic counterpart, learned alike, is
+  // rewards[1].
+  const bool intrinsic = config_.reward_model_intrinsic;
   if ((flags_[next_row].ends & bit(e)) != 0) {
     // beta(s_t+1) = 1: the option ends here, so the model is gamma on this state and nothing else.
     const std::size_t hit = termination_index(o, next_row);
-    for (std::size_t k = 0; k < k_count; ++k) p[k] += alpha * ((k == hit ? gamma : 0.0) - p[k]);
-    reward += alpha * (reward_ext - reward);
+    for (std::size_t k = 0; k < k_count; ++k)
+      p[k] += alpha * ((k == hit ? gamma : 0.0) - p[k]);
+    rewards[0] += alpha * (reward_ext - rewards[0]);
+    if (intrinsic) rewards[1] += alpha * (reward_int - rewards[1]);
   } else {
     // Element-wise, so reading and writing the same row (s_t+1 = s_t) is correct.
     const double* p_next = model_row(o, next_row);
-    for (std::size_t k = 0; k < k_count; ++k) p[k] += alpha * (gamma * continuation * p_next[k] - p[k]);
-    reward += alpha * (reward_ext + gamma * continuation * row_at(next_row)[slot(e) + columns_ + 1] - reward);
+    const double* rewards_next = row_at(next_row) + slot(e) + columns_ + 1;
+    for (std::size_t k = 0; k < k_count; ++k)
+      p[k] += alpha * (gamma * continuation * p_next[k] - p[k]);
+    rewards[0] += alpha * (reward_ext + gamma * continuation * rewards_next[0] - rewards[0]);
+    if (intrinsic) rewards[1] += alpha * (reward_int + gamma * continuation * rewards_next[1] - rewards[1]);
   }
   ++o.model_updates;
 }
@@ -384,7 +424,7 @@ void options_learner::update_option_policies(std::uint32_t s_row, std::uint32_t 
   // in their order, as one running sum per caller: every termination state's row is read once
   // for all callers, and not at all where the callee's model gives it probability 0.
   std::array<double, max_events> target; // NOLINT: each caller's entry is set before it is read
-  event_set(existing_.bits() & flags_[s_row].available).for_each([&](event_id callee) {
+  event_set(existing_.bits() & callable(flags_[s_row].available)).for_each([&](event_id callee) {
     const option_model& c = option(callee);
     const std::size_t k_count = c.terminations.size();
     const double* p = model_row(c, s_row);
@@ -431,8 +471,9 @@ void options_learner::refresh_values(std::uint32_t s_row, const row_changes& cha
     double& cached = values[columns_];
     cached = changes.is_stale(i) ? row_max(values, options) : std::max(cached, changes.raised(i));
   };
-  refresh(behavior_max, here, available);
-  existing_.for_each([&](event_id e) { refresh(static_cast<std::size_t>(e), here + slot(e), available & ~bit(e)); });
+  refresh(behavior_max, here, behavior_choices(available));
+  existing_.for_each(
+      [&](event_id e) { refresh(static_cast<std::size_t>(e), here + slot(e), callable(available) & ~bit(e)); });
 }
 
 bool options_learner::continues(event_id e, state_id s) const noexcept {
@@ -467,7 +508,8 @@ std::size_t options_learner::pick_greedy(const double* values, std::uint64_t opt
       chosen = c;
     }
   };
-  for (std::size_t c = 0; c < static_cast<std::size_t>(action_count_); ++c) consider(c);
+  for (std::size_t c = 0; c < static_cast<std::size_t>(action_count_); ++c)
+    consider(c);
   event_set(options).for_each([&](event_id e) { consider(column_of_option(e)); });
   return chosen;
 }
@@ -481,26 +523,33 @@ void options_learner::end_finished(execution_stack& stack, state_id s, int first
   }
 }
 
-action_id options_learner::descend(execution_stack& stack, state_id s, rng& random) const noexcept {
+action_id options_learner::descend(execution_stack& stack, state_id s, rng& random,
+                                   std::int64_t* calls) const noexcept {
   const double* row = values(s);
-  const std::uint64_t available = available_at(s);
+  const std::uint64_t available = callable(available_at(s));
   for (;;) {
     const std::size_t c = pick_greedy(row + slot(stack.top()), available & ~stack.members(), random);
     if (c < static_cast<std::size_t>(action_count_)) return static_cast<action_id>(c);
-    stack.push(static_cast<event_id>(c - static_cast<std::size_t>(action_count_)));
+    const auto callee = static_cast<event_id>(c - static_cast<std::size_t>(action_count_));
+    if (calls != nullptr)
+      ++calls[static_cast<std::size_t>(stack.top()) * static_cast<std::size_t>(event_count_) +
+              static_cast<std::size_t>(callee)];
+    stack.push(callee);
   }
 }
 
-options_learner::decision options_learner::behave(execution_stack& stack, state_id s, rng& random,
-                                                  double epsilon) const noexcept {
+options_learner::decision options_learner::behave(execution_stack& stack, state_id s, rng& random, double epsilon,
+                                                  std::int64_t* calls) const noexcept {
   end_finished(stack, s, 0);
+  decision d;
+  d.by_behavior = stack.empty();
   if (random.bernoulli(epsilon)) {
     stack.clear();
-    return {static_cast<action_id>(random.below(static_cast<std::uint64_t>(action_count_))), -1};
+    d.action = static_cast<action_id>(random.below(static_cast<std::uint64_t>(action_count_)));
+    return d;
   }
-  decision d;
   if (stack.empty()) {
-    const std::size_t c = pick_greedy(values(s), available_at(s), random);
+    const std::size_t c = pick_greedy(values(s), behavior_choices(available_at(s)), random);
     if (c < static_cast<std::size_t>(action_count_)) {
       d.action = static_cast<action_id>(c);
       return d;
@@ -508,7 +557,7 @@ options_learner::decision options_learner::behave(execution_stack& stack, state_
     d.started = static_cast<event_id>(c - static_cast<std::size_t>(action_count_));
     stack.push(d.started);
   }
-  d.action = descend(stack, s, random);
+  d.action = descend(stack, s, random, calls);
   return d;
 }
 
@@ -520,7 +569,7 @@ action_id options_learner::run_skill(execution_stack& stack, event_id root, stat
     stack.truncate(1);
     return static_cast<action_id>(random.below(static_cast<std::uint64_t>(action_count_)));
   }
-  return descend(stack, s, random);
+  return descend(stack, s, random, nullptr);
 }
 
 std::unique_ptr<policy> options_learner::make_policy(const policy_request& request) const {
@@ -531,18 +580,38 @@ std::unique_ptr<policy> options_learner::make_policy(const policy_request& reque
 }
 
 nlohmann::json options_learner::report() const {
+  // Tables of flat rows, which the host writes as tidy CSV: one row per option, and one per pair
+  // of a caller (the behaviour or another option) and an option it may have invoked.
+  const auto event_count = static_cast<std::size_t>(event_count_);
   nlohmann::json options = nlohmann::json::array();
+  nlohmann::json calls = nlohmann::json::array();
   existing_.for_each([&](event_id e) {
     const option_model& o = option(e);
-    options.push_back({{"event", env_.events[static_cast<std::size_t>(e)]},
+    std::int64_t called = 0;
+    existing_.for_each([&](event_id caller) {
+      called += calls_[static_cast<std::size_t>(caller) * event_count + static_cast<std::size_t>(e)];
+    });
+    const std::string& name = env_.events[static_cast<std::size_t>(e)];
+    options.push_back({{"event", name},
                        {"event_id", e},
                        {"created_at_step", o.created_at_step},
                        {"initiation_set_size", o.initiation_size},
-                       {"termination_states", o.terminations},
+                       {"termination_states", o.terminations.size()},
                        {"invocations", o.invocations},
+                       {"calls", called},
+                       {"steps_executed", o.steps_executed},
                        {"model_updates", o.model_updates}});
+    calls.push_back({{"caller", "behavior"}, {"callee", name}, {"calls", o.invocations}});
+    existing_.for_each([&](event_id caller) {
+      if (caller == e) return;
+      calls.push_back(
+          {{"caller", env_.events[static_cast<std::size_t>(caller)]},
+           {"callee", name},
+           {"calls", calls_[static_cast<std::size_t>(caller) * event_count + static_cast<std::size_t>(e)]}});
+    });
   });
-  return {{"steps", steps_}, {"episodes", episodes_}, {"option_count", existing_.size()}, {"options", options}};
+  return {{"steps", steps_},    {"episodes", episodes_}, {"decisions", decisions_}, {"option_count", existing_.size()},
+          {"options", options}, {"option_calls", calls}};
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -563,8 +632,7 @@ bool options_learner::has_option(event_id e) const noexcept {
 }
 
 const options_learner::option_model& options_learner::existing_option(event_id e) const {
-  if (!has_option(e))
-    throw std::out_of_range("imrl/options-v1: event " + std::to_string(e) + " has no option yet.");
+  if (!has_option(e)) throw std::out_of_range("imrl/options-v1: event " + std::to_string(e) + " has no option yet.");
   return option(e);
 }
 
@@ -604,6 +672,12 @@ double options_learner::model_reward(event_id e, state_id s) const {
   return values(s)[slot(e) + columns_ + 1];
 }
 
+double options_learner::model_intrinsic_reward(event_id e, state_id s) const {
+  (void)existing_option(e);
+  check_range(s);
+  return config_.reward_model_intrinsic ? values(s)[slot(e) + columns_ + 2] : 0.0;
+}
+
 bool options_learner::in_initiation_set(event_id e, state_id s) const {
   if (!has_option(e)) return false;
   check_range(s);
@@ -616,8 +690,7 @@ std::span<const state_id> options_learner::termination_states(event_id e) const 
 }
 
 double options_learner::option_predictor::event_probability(event_id e, state_id state, state_id next) const {
-  if (!owner_.has_option(e) || state < 0 || state >= owner_.state_count_ || next < 0 ||
-      next >= owner_.state_count_)
+  if (!owner_.has_option(e) || state < 0 || state >= owner_.state_count_ || next < 0 || next >= owner_.state_count_)
     return 0.0;
   if ((owner_.flags(next).ends & bit(e)) == 0) return 0.0;
   const std::uint32_t stored_plus_one = owner_.stored(state);

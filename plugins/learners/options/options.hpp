@@ -14,15 +14,18 @@ namespace imrl::options {
 
 /// The learner's parameters; README.md gives each one's meaning and range.
 struct options_config {
-  double alpha = 0.1;                        ///< step size of every update, [0, 1]
-  double gamma = 0.9;                        ///< discount per environment step, [0, 1]
-  double epsilon = 0.1;                      ///< probability of a random primitive per step, [0, 1]
-  double terminal_value = 1.0;               ///< value of reaching an option's termination state
-  double initial_behavior_value = 1.0;       ///< Q_B(s, a) for every primitive a, before learning
+  double alpha = 0.1;                         ///< step size of every update, [0, 1]
+  double gamma = 0.9;                         ///< discount per environment step, [0, 1]
+  double epsilon = 0.1;                       ///< probability of a random primitive per step, [0, 1]
+  double terminal_value = 1.0;                ///< value of reaching an option's termination state
+  double initial_behavior_value = 1.0;        ///< Q_B(s, a) for every primitive a, before learning
   double initial_option_behavior_value = 1.0; ///< Q_B(s, o) for every option o, before learning
-  double initial_option_value = 0.0;         ///< Q_o(s, .) of a new option
-  bool option_extrinsic_reward = true;       ///< option policies and their calls see r_ext
-  bool initiation_from_termination = true;   ///< s_t joins I^o also when s_t+1 ends o
+  double initial_option_value = 0.0;          ///< Q_o(s, .) of a new option
+  bool option_extrinsic_reward = true;        ///< option policies and their calls see r_ext
+  bool initiation_from_termination = true;    ///< s_t joins I^o also when s_t+1 ends o
+  bool behavior_chooses_options = true;       ///< Q_B ranges over the options besides the primitives
+  bool options_call_options = true;           ///< each Q_o ranges over the other options too
+  bool reward_model_intrinsic = false;        ///< R^o in planning carries r_int besides r_ext
 };
 
 /// Reads a complete params object (every key of the descriptor's schema present).
@@ -87,6 +90,9 @@ public:
   [[nodiscard]] double model_probability(event_id e, state_id s, state_id x) const;
   /// R^{o_e}(s), the discounted extrinsic reward until o_e terminates.
   [[nodiscard]] double model_reward(event_id e, state_id s) const;
+  /// The discounted intrinsic reward until o_e terminates, which planning adds to R^{o_e}(s) with
+  /// reward_model_intrinsic; 0 without it.
+  [[nodiscard]] double model_intrinsic_reward(event_id e, state_id s) const;
   /// s in I^{o_e}; false when o_e does not exist yet.
   [[nodiscard]] bool in_initiation_set(event_id e, state_id s) const;
   /// The states where beta^{o_e} = 1, in the order they were found.
@@ -110,8 +116,8 @@ private:
   struct option_model {
     std::int64_t created_at_step = 0;
     std::int64_t initiation_size = 0;
-    std::vector<state_id> terminations; ///< beta^o = 1 exactly here, in the order they were found
-    std::vector<std::uint32_t> termination_rows; ///< the stored row of each termination state
+    std::vector<state_id> terminations;            ///< beta^o = 1 exactly here, in the order they were found
+    std::vector<std::uint32_t> termination_rows;   ///< the stored row of each termination state
     std::vector<const double*> termination_values; ///< the values of each termination state (rows never move)
     /// Per stored row r: k + 1 when r holds terminations[k], else 0; as long as the last such row.
     std::vector<std::uint32_t> termination_of_row;
@@ -121,8 +127,9 @@ private:
     /// anew only O(log K) times.
     std::vector<double> probability;
     std::size_t capacity = 0;
-    std::int64_t invocations = 0;   ///< times the behaviour chose o
-    std::int64_t model_updates = 0; ///< steps on which a_t was greedy for o
+    std::int64_t invocations = 0;    ///< times the behaviour chose o
+    std::int64_t steps_executed = 0; ///< training steps taken while o was running (itself or a callee)
+    std::int64_t model_updates = 0;  ///< steps on which a_t was greedy for o
   };
 
   /// Per stored row: the options whose initiation set holds its state, and those ending there.
@@ -131,9 +138,11 @@ private:
     std::uint64_t ends = 0;      ///< bit e: beta^{o_e} = 1 in the state
   };
 
-  /// What one behaviour decision did: the primitive to take, and the option it started, if any.
+  /// What one act did: the primitive to take, whether the behaviour chose (no option was running),
+  /// and the option it started, if any.
   struct decision {
     action_id action = 0;
+    bool by_behavior = false;
     event_id started = -1;
   };
 
@@ -144,6 +153,7 @@ private:
   //   slot(e) + [0, columns)       Q_{o_e}(s, c)
   //   slot(e) + columns            max of Q_{o_e}(s, .) over o_e's choices in s
   //   slot(e) + columns + 1        R^{o_e}(s)
+  //   slot(e) + columns + 2        its intrinsic counterpart, only with reward_model_intrinsic
   // A row is stored the first time training sees its state (as s_t or s_t+1), as a copy of
   // `pristine_`, which holds the initial values; a state never seen reads `pristine_`. An option's
   // slot keeps its initial values until the option exists, so creating one touches no row.
@@ -152,7 +162,7 @@ private:
     return static_cast<std::size_t>(action_count_) + static_cast<std::size_t>(e);
   }
   [[nodiscard]] std::size_t slot(event_id e) const noexcept {
-    return columns_ + 1 + static_cast<std::size_t>(e) * (columns_ + 2);
+    return columns_ + 1 + static_cast<std::size_t>(e) * option_width_;
   }
   [[nodiscard]] const option_model& option(event_id e) const noexcept { return options_[static_cast<std::size_t>(e)]; }
   [[nodiscard]] option_model& option(event_id e) noexcept { return options_[static_cast<std::size_t>(e)]; }
@@ -192,6 +202,14 @@ private:
 
   /// The existing options whose initiation set holds s, as a bitset over event ids.
   [[nodiscard]] std::uint64_t available_at(state_id s) const noexcept { return flags(s).available; }
+  /// Of the options `available` in a state, those the behaviour may choose (all, or none without
+  /// behavior_chooses_options).
+  [[nodiscard]] std::uint64_t behavior_choices(std::uint64_t available) const noexcept {
+    return available & behavior_options_;
+  }
+  /// Of the options `available` in a state, those an option may call (all, or none without
+  /// options_call_options).
+  [[nodiscard]] std::uint64_t callable(std::uint64_t available) const noexcept { return available & callable_options_; }
   /// Whether o_e, running, goes on in s: s is not a termination state and s is in I^{o_e}.
   [[nodiscard]] bool continues(event_id e, state_id s) const noexcept;
   /// a is greedy for o_e in the state whose values are `row` and whose available options are
@@ -205,7 +223,7 @@ private:
 
   void create_option(event_id e, std::uint32_t s_row, std::uint32_t next_row, state_id next, std::int64_t step);
   void add_termination(event_id e, std::uint32_t x_row, state_id x);
-  void update_model(event_id e, std::uint32_t s_row, std::uint32_t next_row, double reward_ext,
+  void update_model(event_id e, std::uint32_t s_row, std::uint32_t next_row, double reward_ext, double reward_int,
                     double continuation) noexcept;
   /// What a step did to row s_t's values, maximum by maximum (each option's Q_o, and Q_B at
   /// behavior_max), so that refresh_values takes a maximum over the whole row again only when a
@@ -215,14 +233,14 @@ private:
   public:
     /// Only the entries of the options in `existing` (and Q_B's) are set, so that a step with few
     /// options does not pay for the whole catalogue.
-    row_changes(std::uint64_t available_before, std::uint64_t existing) noexcept
-        : available_before_(available_before) {
+    row_changes(std::uint64_t available_before, std::uint64_t existing) noexcept : available_before_(available_before) {
       const auto clear = [this](std::size_t i) {
         raised_[i] = -std::numeric_limits<double>::infinity();
         stale_[i] = false;
       };
       clear(behavior_max);
-      for (std::uint64_t b = existing; b != 0; b &= b - 1) clear(static_cast<std::size_t>(std::countr_zero(b)));
+      for (std::uint64_t b = existing; b != 0; b &= b - 1)
+        clear(static_cast<std::size_t>(std::countr_zero(b)));
     }
     /// Whether o_e became available in s_t on this step.
     [[nodiscard]] bool joined(event_id e) const noexcept { return (available_before_ & (std::uint64_t{1} << e)) == 0; }
@@ -254,10 +272,12 @@ private:
   // Option execution, shared by training and the evaluation policies; reads, never writes.
   /// Ends the running options, from `first_level` up, that do not continue in s.
   void end_finished(execution_stack& stack, state_id s, int first_level) const noexcept;
-  /// Follows the running option's greedy choices down to a primitive, pushing the options it calls.
-  [[nodiscard]] action_id descend(execution_stack& stack, state_id s, rng& random) const noexcept;
+  /// Follows the running option's greedy choices down to a primitive, pushing the options it calls;
+  /// counts each call in `calls` (caller * event count + callee) when it is given.
+  [[nodiscard]] action_id descend(execution_stack& stack, state_id s, rng& random, std::int64_t* calls) const noexcept;
   /// One epsilon-greedy behaviour decision in s, continuing the running option if it goes on.
-  [[nodiscard]] decision behave(execution_stack& stack, state_id s, rng& random, double epsilon) const noexcept;
+  [[nodiscard]] decision behave(execution_stack& stack, state_id s, rng& random, double epsilon,
+                                std::int64_t* calls) const noexcept;
   /// One decision of o_root's skill: o_root itself never ends, the options it calls do.
   [[nodiscard]] action_id run_skill(execution_stack& stack, event_id root, state_id s, rng& random,
                                     double epsilon) const noexcept;
@@ -272,22 +292,28 @@ private:
   action_id action_count_;
   event_id event_count_;
   std::size_t columns_;
-  std::size_t stride_;                        ///< doubles per row
+  std::size_t option_width_;       ///< doubles per option in a row
+  std::size_t stride_;             ///< doubles per row
+  std::uint64_t behavior_options_; ///< a mask: every option, or none
+  std::uint64_t callable_options_; ///< a mask: every option, or none
   unsigned rows_per_chunk_log2_;
 
-  std::vector<double> pristine_;              ///< a row of initial values
-  std::vector<std::uint32_t> row_of_;         ///< per state: its stored row plus one, or 0
+  std::vector<double> pristine_;                  ///< a row of initial values
+  std::vector<std::uint32_t> row_of_;             ///< per state: its stored row plus one, or 0
   std::vector<std::unique_ptr<double[]>> chunks_; ///< the stored rows, 2^rows_per_chunk_log2_ per chunk
-  std::vector<state_flags> flags_;            ///< per stored row
-  std::uint32_t rows_ = 0;                    ///< rows stored
-  std::vector<option_model> options_;         ///< indexed by event id; only `existing_` ones are set
+  std::vector<state_flags> flags_;                ///< per stored row
+  std::uint32_t rows_ = 0;                        ///< rows stored
+  std::vector<option_model> options_;             ///< indexed by event id; only `existing_` ones are set
   event_set existing_;
 
   execution_stack running_;
   rng rng_;
   option_predictor predictor_{*this};
+  /// Training calls of one option by another: calls_[caller * event count + callee].
+  std::vector<std::int64_t> calls_;
   std::int64_t steps_ = 0;
   std::int64_t episodes_ = 0;
+  std::int64_t decisions_ = 0; ///< act calls on which no option was running: the behaviour chose
 };
 
 const plugin_descriptor& descriptor();

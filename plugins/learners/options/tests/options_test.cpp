@@ -21,7 +21,8 @@ constexpr double tol = 1e-12;
 
 nlohmann::json default_params() {
   nlohmann::json p = nlohmann::json::object();
-  for (const auto& spec : imrl::options::descriptor().params) p[spec.name] = nlohmann::json::parse(spec.default_json);
+  for (const auto& spec : imrl::options::descriptor().params)
+    p[spec.name] = nlohmann::json::parse(spec.default_json);
   return p;
 }
 
@@ -49,6 +50,7 @@ struct step_spec {
   imrl::event_set events{};
   bool terminated = false;
   bool truncated = false;
+  std::int64_t step = 0;
 };
 
 void observe(options_learner& learner, const step_spec& x) {
@@ -61,6 +63,7 @@ void observe(options_learner& learner, const step_spec& x) {
   t.events = x.events;
   t.terminated = x.terminated;
   t.truncated = x.truncated;
+  t.step = x.step;
   learner.observe(t);
 }
 
@@ -149,7 +152,8 @@ TEST(OptionsLearner, FirstOccurrenceCreatesTheOption) {
   observe(learner, {.s = 2, .a = right, .next = 3, .reward_int = 1.0, .events = only(0)});
 
   ASSERT_TRUE(learner.has_option(0));
-  for (state_id s = 0; s < 4; ++s) EXPECT_EQ(learner.in_initiation_set(0, s), s == 2) << s;
+  for (state_id s = 0; s < 4; ++s)
+    EXPECT_EQ(learner.in_initiation_set(0, s), s == 2) << s;
   EXPECT_EQ(std::vector<state_id>(learner.termination_states(0).begin(), learner.termination_states(0).end()),
             std::vector<state_id>{3});
   // The option just created learns no model from the step that created it.
@@ -169,7 +173,7 @@ TEST(OptionsLearner, FirstOccurrenceCreatesTheOption) {
   ASSERT_EQ(report["options"].size(), 1U);
   EXPECT_EQ(report["options"][0]["event"], "end");
   EXPECT_EQ(report["options"][0]["initiation_set_size"], 1);
-  EXPECT_EQ(report["options"][0]["termination_states"], nlohmann::json::array({3}));
+  EXPECT_EQ(report["options"][0]["termination_states"], 1);
 }
 
 TEST(OptionsLearner, ModelLearnsFromStepsTheOptionWouldTake) {
@@ -387,8 +391,8 @@ TEST(OptionsLearner, PredictorIsZeroWhereTheModelHasNothing) {
 
 TEST(OptionsLearner, ChosenOptionRunsUntilItTerminatesOrLeavesItsInitiationSet) {
   const auto spec = chain_spec(4, {"end"});
-  auto learner = make_learner(
-      spec, {{"epsilon", 0.0}, {"initial_behavior_value", 0.0}, {"initial_option_behavior_value", 10.0}});
+  auto learner =
+      make_learner(spec, {{"epsilon", 0.0}, {"initial_behavior_value", 0.0}, {"initial_option_behavior_value", 10.0}});
   observe(learner, {.s = 2, .a = right, .next = 3, .events = only(0)});
   observe(learner, {.s = 1, .a = right, .next = 2}); // I = {1, 2}; Q_B(1, o) = 9 >> Q_B(1, right) = 0.81
   const auto invocations = [&] { return learner.report()["options"][0]["invocations"].get<int>(); };
@@ -419,7 +423,8 @@ TEST(OptionsLearner, ExplorationEndsTheRunningOption) {
     observe(learner, {.s = 1, .a = right, .next = 2});
     learner.begin_episode(imrl::observation{1, {}});
     // 1 and 2 are in I and end nothing: only a random action stops the option once it runs.
-    for (int i = 0; i < 200; ++i) (void)learner.act(imrl::observation{1 + i % 2, {}});
+    for (int i = 0; i < 200; ++i)
+      (void)learner.act(imrl::observation{1 + i % 2, {}});
     return learner.report()["options"][0]["invocations"].get<int>();
   };
   EXPECT_EQ(invocations_over_run(0.0), 1);
@@ -427,6 +432,224 @@ TEST(OptionsLearner, ExplorationEndsTheRunningOption) {
   const int restarted = invocations_over_run(0.5);
   EXPECT_GT(restarted, 20);
   EXPECT_LT(restarted, 100);
+}
+
+// -------------------------------------------------------------------------------------------------
+// The report's counts and the ablation parameters, on one short script over the chain 0-1-2-3 with
+// two events: "mid" on entering 2 from 1, "end" on entering 3 from 2. The steps from 1 end their
+// episode (terminated), so that the primitive "right" is worth nothing to "end" in 1 while "mid",
+// whose model still reaches its termination state 2, is worth calling there.
+
+constexpr event_id mid = 0;
+constexpr event_id end = 1;
+
+const nlohmann::json script_params = {
+    {"epsilon", 0.0}, {"initial_behavior_value", 0.0}, {"initial_option_behavior_value", 10.0}};
+
+imrl::environment_spec script_spec() { return chain_spec(4, {"mid", "end"}); }
+
+void run_script(options_learner& learner, double intrinsic = 0.0) {
+  observe(learner,
+          {.s = 1, .a = right, .next = 2, .reward_int = intrinsic, .events = only(mid), .terminated = true, .step = 0});
+  observe(learner, {.s = 2, .a = right, .next = 3, .reward_int = intrinsic, .events = only(end), .step = 1});
+  observe(learner, {.s = 2, .a = right, .next = 3, .reward_int = intrinsic, .events = only(end), .step = 2});
+  observe(learner,
+          {.s = 1, .a = right, .next = 2, .reward_int = intrinsic, .events = only(mid), .terminated = true, .step = 3});
+}
+
+/// Everything the options learned for themselves: initiation sets, models, policies and calls.
+nlohmann::json option_tables(const options_learner& learner) {
+  nlohmann::json t;
+  for (const event_id e : {mid, end}) {
+    for (state_id s = 0; s < 4; ++s) {
+      t["initiation"].push_back(learner.in_initiation_set(e, s));
+      t["reward"].push_back(learner.model_reward(e, s));
+      for (state_id x = 0; x < 4; ++x)
+        t["probability"].push_back(learner.model_probability(e, s, x));
+      for (action_id a = 0; a < 2; ++a)
+        t["q_option"].push_back(learner.option_value(e, s, a));
+      t["q_call"].push_back(learner.option_call_value(e, s, e == mid ? end : mid));
+    }
+  }
+  return t;
+}
+
+/// The behaviour's values: Q_B over primitives and options in every state.
+nlohmann::json behavior_tables(const options_learner& learner) {
+  nlohmann::json t;
+  for (state_id s = 0; s < 4; ++s) {
+    for (action_id a = 0; a < 2; ++a)
+      t.push_back(learner.behavior_value(s, a));
+    for (const event_id e : {mid, end})
+      t.push_back(learner.behavior_option_value(s, e));
+  }
+  return t;
+}
+
+/// Acts in 1, 2, 3, 1, 0: the states a run through the chain and back would visit.
+void act_through(options_learner& learner) {
+  learner.begin_episode(imrl::observation{1, {}});
+  for (const state_id s : {1, 2, 3, 1, 0})
+    (void)learner.act(imrl::observation{s, {}});
+}
+
+nlohmann::json calls_of(const nlohmann::json& report, const std::string& caller, const std::string& callee) {
+  for (const auto& row : report.at("option_calls"))
+    if (row.at("caller") == caller && row.at("callee") == callee) return row.at("calls");
+  return nullptr;
+}
+
+TEST(OptionsReport, CountsMatchAHandTracedRun) {
+  const auto spec = script_spec();
+  auto learner = make_learner(spec, script_params);
+  run_script(learner);
+  // Traced by hand: Q_B(1, end) = 10 - 0.1 * 10 = 9, planned once (1 joins I^end on the last step);
+  // Q_B(1, mid) = 9 + 0.1 * (0.09 * max Q_B(2, .) = 8.1 - 9) = 8.1729, planned twice. In 1, "end"
+  // calls "mid": Q_end(1, mid) = 0.1 * 0.09 * 0.171 > 0 = Q_end(1, left) = Q_end(1, right).
+  ASSERT_NEAR(learner.behavior_option_value(1, end), 9.0, tol);
+  ASSERT_NEAR(learner.behavior_option_value(1, mid), 8.1729, tol);
+  ASSERT_NEAR(learner.option_call_value(end, 1, mid), 0.1 * 0.09 * 0.171, tol);
+  ASSERT_EQ(learner.option_value(end, 1, right), 0.0);
+  ASSERT_NEAR(learner.option_value(end, 2, right), 0.171, tol);
+  act_through(learner);
+  // 1: the behaviour decides (1) and starts "end" (1), which calls "mid" (1), which takes right.
+  // 2: "mid" ends in its termination state; "end" runs on and takes right.
+  // 3: "end" ends; the behaviour decides (2), among primitives only.
+  // 1: the behaviour decides (3): "end" (2) calls "mid" (2) again.
+  // 0: outside I^end: both end; the behaviour decides (4).
+  const nlohmann::json r = learner.report();
+  EXPECT_EQ(r["steps"], 4);
+  EXPECT_EQ(r["episodes"], 1);
+  EXPECT_EQ(r["decisions"], 4);
+  EXPECT_EQ(r["option_count"], 2);
+  ASSERT_EQ(r["options"].size(), 2U);
+  const nlohmann::json& m = r["options"][0];
+  const nlohmann::json& e = r["options"][1];
+  EXPECT_EQ(m["event"], "mid");
+  EXPECT_EQ(m["event_id"], 0);
+  EXPECT_EQ(m["created_at_step"], 0);
+  EXPECT_EQ(m["initiation_set_size"], 1); // {1}
+  EXPECT_EQ(m["termination_states"], 1);  // {2}
+  EXPECT_EQ(m["invocations"], 0);
+  EXPECT_EQ(m["calls"], 2);
+  EXPECT_EQ(m["steps_executed"], 2); // the two steps from 1
+  // Every step after the one that created it: right is greedy for "mid" in 2, where all its
+  // values are still 0 (a tie), and in 1.
+  EXPECT_EQ(m["model_updates"], 3);
+  EXPECT_EQ(e["event"], "end");
+  EXPECT_EQ(e["created_at_step"], 1);
+  EXPECT_EQ(e["initiation_set_size"], 2); // {2, 1}
+  EXPECT_EQ(e["termination_states"], 1);  // {3}
+  EXPECT_EQ(e["invocations"], 2);
+  EXPECT_EQ(e["calls"], 0);
+  EXPECT_EQ(e["steps_executed"], 3);       // from 1, 2 and 1
+  EXPECT_EQ(e["model_updates"], 2);        // the third and the last step
+  ASSERT_EQ(r["option_calls"].size(), 4U); // the behaviour and the other option, per option
+  EXPECT_EQ(calls_of(r, "behavior", "mid"), 0);
+  EXPECT_EQ(calls_of(r, "end", "mid"), 2);
+  EXPECT_EQ(calls_of(r, "behavior", "end"), 2);
+  EXPECT_EQ(calls_of(r, "mid", "end"), 0);
+}
+
+TEST(OptionsReport, EvaluationPoliciesCountNothing) {
+  const auto spec = script_spec();
+  auto learner = make_learner(spec, script_params);
+  run_script(learner);
+  const nlohmann::json before = learner.report();
+  for (const auto what : {imrl::policy_request::kind::behavior, imrl::policy_request::kind::skill}) {
+    auto policy = learner.make_policy({.what = what, .event = end});
+    ASSERT_NE(policy, nullptr);
+    policy->begin_episode(imrl::observation{1, {}});
+    for (const state_id s : {1, 2, 3, 1, 0})
+      (void)policy->act(imrl::observation{s, {}});
+  }
+  EXPECT_EQ(learner.report(), before);
+}
+
+TEST(OptionsAblation, BehaviourWithoutOptionsLeavesTheOptionsAsTheyAre) {
+  const auto spec = script_spec();
+  auto paper = make_learner(spec, script_params);
+  nlohmann::json flat_params = script_params;
+  flat_params["behavior_chooses_options"] = false;
+  auto flat = make_learner(spec, flat_params);
+  run_script(paper);
+  run_script(flat);
+  EXPECT_EQ(option_tables(flat), option_tables(paper));
+  // No planning: Q_B(s, o) keeps its initial value, and Q_B(s, a) bootstraps over primitives only.
+  EXPECT_NEAR(paper.behavior_option_value(1, end), 9.0, tol);
+  EXPECT_EQ(flat.behavior_option_value(1, end), 10.0);
+  EXPECT_EQ(flat.behavior_option_value(2, end), 10.0);
+  observe(paper, {.s = 0, .a = right, .next = 1});
+  observe(flat, {.s = 0, .a = right, .next = 1});
+  EXPECT_NEAR(paper.behavior_value(0, right), 0.1 * 0.9 * 9.0, tol);
+  EXPECT_EQ(flat.behavior_value(0, right), 0.0);
+  EXPECT_EQ(option_tables(flat), option_tables(paper));
+  // Acting: every decision is a primitive, though Q_B(1, end) = 10 is the largest value in 1.
+  act_through(paper);
+  act_through(flat);
+  const nlohmann::json r = flat.report();
+  EXPECT_EQ(r["decisions"], 5);
+  for (const auto& o : r["options"]) {
+    EXPECT_EQ(o["invocations"], 0);
+    EXPECT_EQ(o["steps_executed"], 0);
+  }
+  EXPECT_EQ(paper.report()["options"][1]["invocations"], 2);
+  EXPECT_EQ(flat.make_policy({.what = imrl::policy_request::kind::skill, .event = end}) != nullptr, true);
+}
+
+TEST(OptionsAblation, OptionsThatCallNoOptionsLearnNoCallValues) {
+  const auto spec = script_spec();
+  auto paper = make_learner(spec, script_params);
+  nlohmann::json flat_params = script_params;
+  flat_params["options_call_options"] = false;
+  auto flat = make_learner(spec, flat_params);
+  run_script(paper);
+  run_script(flat);
+  // On this script no call ever attains an option's maximum before the step is judged, so the
+  // models, the primitive values and the behaviour's values come out the same; only the calls differ.
+  EXPECT_EQ(behavior_tables(flat), behavior_tables(paper));
+  for (state_id s = 0; s < 4; ++s) {
+    for (const event_id e : {mid, end}) {
+      EXPECT_EQ(flat.model_reward(e, s), paper.model_reward(e, s));
+      for (action_id a = 0; a < 2; ++a)
+        EXPECT_EQ(flat.option_value(e, s, a), paper.option_value(e, s, a));
+      for (state_id x = 0; x < 4; ++x)
+        EXPECT_EQ(flat.model_probability(e, s, x), paper.model_probability(e, s, x));
+    }
+  }
+  EXPECT_GT(paper.option_call_value(end, 1, mid), 0.0);
+  EXPECT_EQ(flat.option_call_value(end, 1, mid), 0.0); // initial_option_value, never updated
+  act_through(paper);
+  act_through(flat);
+  const nlohmann::json r = flat.report();
+  EXPECT_EQ(calls_of(paper.report(), "end", "mid"), 2);
+  EXPECT_EQ(calls_of(r, "end", "mid"), 0);
+  EXPECT_EQ(r["options"][0]["steps_executed"], 0); // "mid" never runs
+  EXPECT_EQ(r["options"][1]["invocations"], 2);    // the behaviour still starts "end" in 1
+}
+
+TEST(OptionsAblation, IntrinsicRewardModelChangesOnlyThePlannedValues) {
+  const auto spec = script_spec();
+  auto paper = make_learner(spec, script_params);
+  nlohmann::json with_params = script_params;
+  with_params["reward_model_intrinsic"] = true;
+  auto with = make_learner(spec, with_params);
+  run_script(paper, 0.5);
+  run_script(with, 0.5);
+  EXPECT_EQ(option_tables(with), option_tables(paper));
+  EXPECT_EQ(paper.model_intrinsic_reward(end, 2), 0.0);
+  // The third step reaches end's termination state with r_int 0.5: its intrinsic model in 2 is
+  // 0.1 * 0.5, planned into Q_B(2, end) = 9 + 0.1 * (0.05 + 0.09 * 0 - 9) = 8.105 instead of 8.1.
+  EXPECT_NEAR(with.model_intrinsic_reward(end, 2), 0.05, tol);
+  EXPECT_NEAR(paper.behavior_option_value(2, end), 8.1, tol);
+  EXPECT_NEAR(with.behavior_option_value(2, end), 8.105, tol);
+  // The last step: mid's intrinsic model in 1 is 0.05 too, and Q_B(1, mid) = 9 + 0.1 * (0.05 +
+  // 0.09 * max Q_B(2, .) - 9), with max Q_B(2, .) = 8.105.
+  EXPECT_NEAR(with.model_intrinsic_reward(mid, 1), 0.05, tol);
+  EXPECT_NEAR(with.behavior_option_value(1, mid), 9.0 + 0.1 * (0.05 + 0.09 * 8.105 - 9.0), tol);
+  EXPECT_NEAR(paper.behavior_option_value(1, mid), 8.1729, tol);
+  // The primitives' behaviour values learn from r_int as before.
+  EXPECT_EQ(with.behavior_value(2, right), paper.behavior_value(2, right));
 }
 
 } // namespace
