@@ -43,7 +43,8 @@ void expect_identical(const run_result& a, const run_result& b) {
   }
   EXPECT_EQ(a.signal_count, b.signal_count);
   ASSERT_EQ(a.intrinsic_raw.size(), b.intrinsic_raw.size());
-  for (std::size_t i = 0; i < a.intrinsic_raw.size(); ++i) EXPECT_TRUE(same_bits(a.intrinsic_raw[i], b.intrinsic_raw[i]));
+  for (std::size_t i = 0; i < a.intrinsic_raw.size(); ++i)
+    EXPECT_TRUE(same_bits(a.intrinsic_raw[i], b.intrinsic_raw[i]));
   ASSERT_EQ(a.evaluation.size(), b.evaluation.size());
   for (std::size_t i = 0; i < a.evaluation.size(); ++i) {
     EXPECT_EQ(a.evaluation[i].step, b.evaluation[i].step);
@@ -65,6 +66,11 @@ void expect_identical(const run_result& a, const run_result& b) {
     EXPECT_EQ(a.occupancy[i].value, b.occupancy[i].value);
     EXPECT_EQ(a.occupancy[i].steps, b.occupancy[i].steps);
   }
+  ASSERT_EQ(a.reports.size(), b.reports.size());
+  for (std::size_t i = 0; i < a.reports.size(); ++i) {
+    EXPECT_EQ(a.reports[i].step, b.reports[i].step);
+    EXPECT_EQ(a.reports[i].json, b.reports[i].json);
+  }
 }
 
 /// A result with every field set, and doubles that a decimal round trip could get wrong.
@@ -82,6 +88,7 @@ run_result awkward_result() {
   r.evaluation = {{250, 0, 17, true}, {250, 2, 150, false}};
   r.episodes = {{0, 0, 250, -2.49, 0.7071067811865476}, {1, 250, 3, 1.0, 0.0}};
   r.occupancy = {{0, -1, 7}, {0, 0, 0}, {1, 3, 1LL << 40}};
+  r.reports = {{250, R"({"steps":250,"options":[{"event":"a,\"b\""}]})"}, {1234, ""}};
   return r;
 }
 
@@ -117,6 +124,7 @@ TEST(RunRecord, ReadsBackEveryFieldBitForBit) {
   ASSERT_TRUE(trained.ok) << trained.error;
   ASSERT_FALSE(trained.intrinsic.empty());
   ASSERT_FALSE(trained.evaluation.empty());
+  ASSERT_FALSE(trained.reports.empty());
   expect_identical(decode_run(encode_run(trained, "base"), "base", 1), trained);
 }
 
@@ -133,7 +141,7 @@ TEST(RunRecord, RefusesDamageSayingWhat) {
   std::string format_one(8, '\0');
   format_one[0] = 1;
   EXPECT_EQ(decode_failure(resealed(bytes, 16, format_one), "base", 3),
-            "it has record format 1, and this imrl reads format 2");
+            "it has record format 1, and this imrl reads format 3");
   EXPECT_EQ(decode_failure(resealed(bytes, 8, "IMRL-RUN"), "base", 3), "it is not a run record");
   // A count claiming more rows than the record holds never allocates them.
   const std::string huge(8, '\xff');
@@ -200,20 +208,29 @@ TEST_F(RunStore, StartingOverRemovesTheEarlierSweepAndNothingElse) {
     r.seed = 0;
     first.save(m, r);
   }
-  for (const char* file : run_directory_files) write_file(dir / file, "old\n");
-  const std::vector<fs::path> earlier{dir / "comparison.md", dir / "comparison.json",
+  for (const char* file : run_directory_files)
+    write_file(dir / file, "old\n");
+  const std::vector<fs::path> earlier{dir / "comparison.md",
+                                      dir / "comparison.json",
                                       dir / "figures" / "fig3-steps-to-event.png",
                                       dir / "figures" / "compare-occupancy-station.svg",
+                                      dir / "learner.csv",
+                                      dir / "learner_options.csv",
                                       dir / ".summary.json.tmp-4242-0"};
   fs::create_directories(dir / "figures");
-  for (const fs::path& file : earlier) write_file(file, "old\n");
+  for (const fs::path& file : earlier)
+    write_file(file, "old\n");
   write_file(dir / "notes.txt", "mine\n");
+  write_file(dir / "learner_notes.txt", "mine\n");
   write_file(dir / "figures" / "sketch.png", "mine\n");
   const run_store again = run_store::create(dir, m, "c", "t");
   EXPECT_EQ(run_store::saved_runs(dir), 0U);
-  for (const char* file : run_directory_files) EXPECT_FALSE(fs::exists(dir / file)) << file;
-  for (const fs::path& file : earlier) EXPECT_FALSE(fs::exists(file)) << file;
+  for (const char* file : run_directory_files)
+    EXPECT_FALSE(fs::exists(dir / file)) << file;
+  for (const fs::path& file : earlier)
+    EXPECT_FALSE(fs::exists(file)) << file;
   EXPECT_EQ(read_file(dir / "notes.txt"), "mine\n");
+  EXPECT_EQ(read_file(dir / "learner_notes.txt"), "mine\n");
   EXPECT_EQ(read_file(dir / "figures" / "sketch.png"), "mine\n");
 }
 
@@ -269,7 +286,8 @@ TEST_F(RunStore, ResumeRefusesAnotherManifestNamingEachValue) {
   more_seeds["seeds"] = {{"list", {0, 1, 5}}, {"root", 11}};
   const std::string seeds = resume_failure(dir, resolve_linked(more_seeds, dir));
   EXPECT_NE(seeds.find("/seeds/count: 2 in the run directory, absent in this manifest"), std::string::npos) << seeds;
-  EXPECT_NE(seeds.find("/seeds/list: absent in the run directory, [0,1,5] in this manifest"), std::string::npos) << seeds;
+  EXPECT_NE(seeds.find("/seeds/list: absent in the run directory, [0,1,5] in this manifest"), std::string::npos)
+      << seeds;
 }
 
 TEST_F(RunStore, ResumeRefusesAPluginWhoseFileChanged) {

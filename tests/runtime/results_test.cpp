@@ -1,11 +1,14 @@
 #include <imrl/runtime/results.hpp>
 #include <imrl/runtime/sha256.hpp>
 
+#include "learner_reports.hpp"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <fstream>
 #include <limits>
+#include <sstream>
 
 namespace {
 
@@ -22,16 +25,19 @@ TEST(Sha256, MatchesTheStandardTestVectors) {
 
 TEST(AcquisitionStep, IsTheFirstEvaluationFromWhichEightOfTenAreAchieved) {
   std::vector<std::int64_t> at;
-  for (int i = 1; i <= 20; ++i) at.push_back(250 * i);
+  for (int i = 1; i <= 20; ++i)
+    at.push_back(250 * i);
   // Achieved at evaluation 2 once, then from evaluation 5 on with two misses in its window.
   std::vector<bool> achieved(20, false);
   achieved[1] = true;
-  for (int i = 4; i < 20; ++i) achieved[i] = true;
+  for (int i = 4; i < 20; ++i)
+    achieved[i] = true;
   achieved[6] = achieved[9] = false;
   EXPECT_EQ(acquisition_step(achieved, at), 250 * 5);
   // Three misses in every window that starts at an achieved evaluation: never acquired.
   std::vector<bool> sparse(20, false);
-  for (int i = 0; i < 20; i += 3) sparse[i] = true;
+  for (int i = 0; i < 20; i += 3)
+    sparse[i] = true;
   EXPECT_EQ(acquisition_step(sparse, at), -1);
 }
 
@@ -62,6 +68,58 @@ TEST(WriteFileAtomically, ReplacesTheFileAndLeavesNoTemporary) {
   EXPECT_EQ(std::distance(std::filesystem::directory_iterator(dir), std::filesystem::directory_iterator{}), 1);
   EXPECT_THROW(write_file_atomically(dir / "missing-folder" / "y.csv", "z"), user_error);
   std::filesystem::remove_all(dir);
+}
+
+std::string read_text(const std::filesystem::path& file) {
+  std::ifstream in(file);
+  std::stringstream text;
+  text << in.rdbuf();
+  return text.str();
+}
+
+TEST(LearnerReports, ScalarsGoToLearnerCsvAndEachTableToItsOwnFile) {
+  const auto dir = std::filesystem::temp_directory_path() / ("imrl-reports-" + std::to_string(::getpid()));
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  manifest m;
+  m.variants.resize(2);
+  m.variants[0].variant = "paper";
+  m.variants[1].variant = "flat";
+  std::vector<run_result> results(3);
+  results[0].ok = true;
+  results[0].seed = 4;
+  results[0].reports = {
+      {250, R"({"steps":250,"options":[{"event":"light_on","calls":0}],"option_calls":[]})"},
+      {500, R"({"steps":500,"options":[{"event":"light_on","calls":2},{"event":"a, \"b\"","calls":1,"x":0.5}]})"}};
+  results[1].variant_index = 1;
+  results[1].ok = true;
+  results[1].reports = {{500, R"({"steps":500,"fresh":true,"options":[{"event":"bell","more":null}]})"}};
+  results[2].variant_index = 1;
+  results[2].seed = 1;
+  results[2].reports = {{500, R"({"steps":1,"options":[{"event":"failed runs are not written"}]})"}};
+  write_learner_reports(dir, m, results);
+  EXPECT_EQ(read_text(dir / "learner.csv"), "variant,seed,step,steps,fresh\n"
+                                            "paper,4,250,250,\n"
+                                            "paper,4,500,500,\n"
+                                            "flat,0,500,500,1\n");
+  // A report's members come in the order of its JSON object (nlohmann-json: by name); a column that
+  // a later row brings follows those seen before.
+  EXPECT_EQ(read_text(dir / "learner_options.csv"), "variant,seed,step,calls,event,x,more\n"
+                                                    "paper,4,250,0,light_on,,\n"
+                                                    "paper,4,500,2,light_on,,\n"
+                                                    "paper,4,500,1,\"a, \"\"b\"\"\",0.5,\n"
+                                                    "flat,0,500,,bell,,\n");
+  EXPECT_EQ(read_text(dir / "learner_option_calls.csv"), "variant,seed,step\n");
+  std::filesystem::remove_all(dir);
+}
+
+TEST(LearnerReports, NamesTheFilesItWrites) {
+  EXPECT_TRUE(is_learner_report_file("learner.csv"));
+  EXPECT_TRUE(is_learner_report_file("learner_options.csv"));
+  EXPECT_FALSE(is_learner_report_file("learner_.csv"));
+  EXPECT_FALSE(is_learner_report_file("learner_notes.txt"));
+  EXPECT_FALSE(is_learner_report_file("learner-options.csv"));
+  EXPECT_FALSE(is_learner_report_file("episodes.csv"));
 }
 
 } // namespace

@@ -16,7 +16,8 @@ using namespace imrl::runtime;
 
 nlohmann::json defaults_of(const plugin_descriptor& d) {
   nlohmann::json params = nlohmann::json::object();
-  for (const param_spec& p : d.params) params[p.name] = nlohmann::json::parse(p.default_json);
+  for (const param_spec& p : d.params)
+    params[p.name] = nlohmann::json::parse(p.default_json);
   return params;
 }
 
@@ -46,7 +47,8 @@ bool same_training(const run_result& a, const run_result& b) {
   if (a.episodes.size() != b.episodes.size() || a.intrinsic.size() != b.intrinsic.size()) return false;
   for (std::size_t i = 0; i < a.episodes.size(); ++i) {
     const episode_row &x = a.episodes[i], &y = b.episodes[i];
-    if (x.start_step != y.start_step || x.steps != y.steps || x.return_ext != y.return_ext || x.return_int != y.return_int)
+    if (x.start_step != y.start_step || x.steps != y.steps || x.return_ext != y.return_ext ||
+        x.return_int != y.return_int)
       return false;
   }
   for (std::size_t i = 0; i < a.intrinsic.size(); ++i) {
@@ -121,8 +123,8 @@ private:
 };
 
 const plugin_descriptor& faulty_descriptor() {
-  static const param_spec params[] = {{"mode", param_type::string, "\"throw\"", -unbounded, unbounded, "throw|nan", "",
-                                       "how to fail at step 42"}};
+  static const param_spec params[] = {
+      {"mode", param_type::string, "\"throw\"", -unbounded, unbounded, "throw|nan", "", "how to fail at step 42"}};
   static const plugin_descriptor d = [] {
     plugin_descriptor p;
     p.kind = plugin_kind::environment;
@@ -233,6 +235,88 @@ TEST(Runner, AnOccupancyFeatureTheWorldLacksOrCannotCountFailsTheRunSayingWhy) {
   EXPECT_FALSE(real.ok);
   EXPECT_EQ(real.error, "[imrl.plugin.exception] plugin test/clock-v1 threw from step() at step 5: returned "
                         "feature 0 = 0.5, which is not an integer inside its declared bounds");
+}
+
+// A learner that always takes action 0 and reports `report`, whatever it is.
+class reporting_learner final : public learner {
+public:
+  explicit reporting_learner(nlohmann::json report) : report_(std::move(report)) {}
+  void begin_episode(const observation&) override {}
+  action_id act(const observation&) override { return 0; }
+  void observe(const transition&) override {}
+  std::unique_ptr<policy> make_policy(const policy_request&) const override { return nullptr; }
+  nlohmann::json report() const override { return report_; }
+
+private:
+  nlohmann::json report_;
+};
+
+const param_spec reporting_params[] = {{"report", param_type::array, "[]"}};
+
+const plugin_descriptor& reporting_descriptor() {
+  static const plugin_descriptor d = [] {
+    plugin_descriptor p;
+    p.kind = plugin_kind::learner;
+    p.id = "test/reporting-v1";
+    p.version = "1.0.0";
+    p.summary = "reports params.report[0]";
+    p.params = reporting_params;
+    p.make_learner = [](const nlohmann::json& params, const learner_context&) -> std::unique_ptr<learner> {
+      return std::make_unique<reporting_learner>(params.at("report").empty() ? nlohmann::json::object()
+                                                                             : params.at("report")[0]);
+    };
+    return p;
+  }();
+  return d;
+}
+
+experiment reporting_experiment(const nlohmann::json& report) {
+  experiment e = clock_experiment({});
+  e.learner = component_of(reporting_descriptor());
+  e.learner.params["report"] = nlohmann::json::array({report});
+  return e;
+}
+
+TEST(Runner, RecordsTheLearnersReportAfterEveryEvaluationAndAtTheEnd) {
+  experiment e = gridworld_experiment(false, true);
+  e.evaluation.every = 300; // 13 evaluations in 4,000 steps, the last at 3,900
+  const run_result r = run_one(e, 0, 0);
+  ASSERT_TRUE(r.ok) << r.error;
+  ASSERT_EQ(r.reports.size(), 14U);
+  for (std::size_t i = 0; i < 13; ++i)
+    EXPECT_EQ(r.reports[i].step, 300 * static_cast<std::int64_t>(i + 1));
+  EXPECT_EQ(r.reports.back().step, 4000);
+  const auto visited = [](const learner_report& x) { return nlohmann::json::parse(x.json).at("states_visited"); };
+  EXPECT_LE(visited(r.reports.front()), visited(r.reports.back()));
+  EXPECT_GT(visited(r.reports.back()), 1);
+  // An evaluation on the last step gives the report at the end, once.
+  e.evaluation.every = 100;
+  EXPECT_EQ(run_one(e, 0, 0).reports.size(), 40U);
+  // Without evaluation: the end only.
+  const run_result unevaluated = run_one(gridworld_experiment(false, false), 0, 0);
+  ASSERT_EQ(unevaluated.reports.size(), 1U);
+  EXPECT_EQ(unevaluated.reports[0].step, 4000);
+  EXPECT_EQ(unevaluated.reports[0].json, r.reports.back().json);
+}
+
+TEST(Runner, AnEmptyReportIsNotRecordedAndOneThatIsNotTablesFailsTheRun) {
+  const run_result empty = run_one(reporting_experiment(nlohmann::json::object()), 0, 0);
+  ASSERT_TRUE(empty.ok) << empty.error;
+  EXPECT_TRUE(empty.reports.empty());
+  const run_result fine =
+      run_one(reporting_experiment({{"count", 2}, {"rows", {{{"name", "a"}, {"x", 1.5}, {"y", nullptr}}}}}), 0, 0);
+  ASSERT_TRUE(fine.ok) << fine.error;
+  ASSERT_EQ(fine.reports.size(), 1U);
+  EXPECT_EQ(fine.reports[0].step, 11);
+  const auto failure = [](const nlohmann::json& report) { return run_one(reporting_experiment(report), 0, 0).error; };
+  EXPECT_EQ(failure({{"rows", {{{"x", {1, 2}}}}}}),
+            "[imrl.plugin.exception] plugin test/reporting-v1 threw from report() at step 11: returned a report the "
+            "host cannot write: table 'rows': column 'x' holds array; a cell is a number, a string, a boolean or null");
+  EXPECT_NE(failure({{"nested", {{"a", 1}}}}).find("member 'nested' is an object"), std::string::npos);
+  EXPECT_NE(failure({{"rows", {1, 2}}}).find("table 'rows' holds number"), std::string::npos);
+  EXPECT_NE(failure({{"step", 3}}).find("member 'step' is a column the host writes itself"), std::string::npos);
+  EXPECT_NE(failure({{"a-b", 3}}).find("member 'a-b' is not a name"), std::string::npos);
+  EXPECT_NE(failure(nlohmann::json::array()).find("a report must be a JSON object, not array"), std::string::npos);
 }
 
 TEST(Runner, SweepOrdersResultsByVariantThenSeedWhateverTheJobs) {

@@ -1,6 +1,8 @@
 #include <imrl/runtime/results.hpp>
 #include <imrl/runtime/sha256.hpp>
 
+#include "learner_reports.hpp"
+
 #include <fmt/compile.h>
 #include <fmt/format.h>
 
@@ -244,6 +246,8 @@ void write_run_directory(const std::filesystem::path& dir, const manifest& m, co
                });
     });
   }
+
+  write_learner_reports(dir, m, results);
 
   std::string runs = "variant,seed,status,reason,seconds\n";
   for (const run_result& r : results) {

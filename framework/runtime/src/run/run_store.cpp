@@ -2,6 +2,7 @@
 #include <imrl/runtime/run_store.hpp>
 #include <imrl/runtime/sha256.hpp>
 
+#include "learner_reports.hpp"
 #include "run_record.hpp"
 
 #include <fmt/format.h>
@@ -22,7 +23,7 @@ using json = nlohmann::json;
 
 // Bumped whenever the record layout changes: a store written by another version is refused, not
 // misread.
-constexpr std::uint32_t record_format = 2;
+constexpr std::uint32_t record_format = 3;
 constexpr std::string_view record_magic = "imrl-run";
 constexpr std::uint32_t sweep_format = 1;
 
@@ -247,6 +248,8 @@ std::string_view encode_run_into(std::string& buffer, const run_result& r, std::
   std::size_t size = record_writer::text_size(record_magic) + word + record_writer::text_size(variant) + word + 1 +
                      record_writer::text_size(r.error) + 2 * word + word;
   for (const std::string& name : r.event_names) size += record_writer::text_size(name);
+  size += word;
+  for (const learner_report& x : r.reports) size += word + record_writer::text_size(x.json);
   size += word + r.intrinsic.size() * intrinsic_row_bytes + word + word + r.intrinsic_raw.size() * sizeof(double) +
           word + r.evaluation.size() * evaluation_row_bytes + word + r.episodes.size() * episode_row_bytes + word +
           r.occupancy.size() * occupancy_row_bytes;
@@ -290,6 +293,11 @@ std::string_view encode_run_into(std::string& buffer, const run_result& r, std::
     w.i32(static_cast<std::int32_t>(x.feature));
     w.i64(x.value);
     w.i64(x.steps);
+  }
+  w.u64(r.reports.size());
+  for (const learner_report& x : r.reports) {
+    w.i64(x.step);
+    w.text(x.json);
   }
   return w.finish();
 }
@@ -356,6 +364,11 @@ run_result decode_run(std::string_view bytes, std::string_view variant, std::uin
     x.value = in.i64();
     x.steps = in.i64();
   }
+  r.reports.resize(in.count(2 * sizeof(std::uint64_t)));
+  for (learner_report& x : r.reports) {
+    x.step = in.i64();
+    x.json = in.text();
+  }
   if (!in.at_end()) throw std::runtime_error("it has bytes after its last field");
   return r;
 }
@@ -396,6 +409,11 @@ run_store run_store::create(const fs::path& dir, const manifest& m, std::string 
     fs::create_directories(dir);
     fs::remove_all(store_dir(dir));
     for (const char* file : run_directory_files) fs::remove(dir / file);
+    std::vector<fs::path> reports;
+    for (const fs::directory_entry& entry : fs::directory_iterator(dir))
+      if (entry.is_regular_file() && is_learner_report_file(entry.path().filename().string()))
+        reports.push_back(entry.path());
+    for (const fs::path& file : reports) fs::remove(file);
     remove_earlier_figures(dir);
     remove_stale_temporaries(dir);
   });

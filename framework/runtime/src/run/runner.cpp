@@ -4,6 +4,7 @@
 #include <imrl/runtime/runner.hpp>
 
 #include "isolation.hpp"
+#include "learner_reports.hpp"
 
 #include <imrl/random.hpp>
 
@@ -247,6 +248,18 @@ private:
   std::vector<std::int32_t> first_; // per event: evaluation step of first occurrence, 0 if none yet
 };
 
+/// Keeps what the learner reports after `step` training steps, unless it reports nothing. A report
+/// the host cannot write as tables fails the run, naming what is wrong.
+void record_report(const learner& agent, std::string_view learner_id, std::int64_t step,
+                   std::vector<learner_report>& out) {
+  const nlohmann::json report = guarded(learner_id, "report", step, [&] { return agent.report(); });
+  if (report.is_object() && report.empty()) return;
+  if (std::optional<std::string> problem = report_problem(report))
+    throw plugin_error(std::string(learner_id), "report", "returned a report the host cannot write: " + *problem,
+                       step);
+  out.push_back({step, report.dump()});
+}
+
 /// Thrown out of train() when a stop is requested; run_one turns it into an interrupted result.
 struct run_stopped {};
 
@@ -347,7 +360,10 @@ void train(const experiment& exp, std::uint64_t seed, run_result& result, std::a
       obs = next;
       current = 1 - current;
     }
-    if (eval && (t + 1) % exp.evaluation.every == 0) eval->evaluate(*c.agent, t + 1, evaluations++, result.evaluation);
+    if (eval && (t + 1) % exp.evaluation.every == 0) {
+      eval->evaluate(*c.agent, t + 1, evaluations++, result.evaluation);
+      record_report(*c.agent, learner_id, t + 1, result.reports);
+    }
     result.steps_done = t + 1;
     if (++unreported == progress_batch) {
       if (counter) counter->fetch_add(unreported, std::memory_order_relaxed);
@@ -356,6 +372,8 @@ void train(const experiment& exp, std::uint64_t seed, run_result& result, std::a
     }
   }
   if (episode.steps > 0) result.episodes.push_back(episode);
+  const bool reported_at_end = !result.reports.empty() && result.reports.back().step == exp.steps;
+  if (!reported_at_end) record_report(*c.agent, learner_id, exp.steps, result.reports);
   result.occupancy = occupancy.rows();
   if (counter) counter->fetch_add(unreported, std::memory_order_relaxed);
 }

@@ -29,7 +29,8 @@ using content_sink = std::function<void(std::string_view piece)>;
 void write_file_atomically(const std::filesystem::path& file, const std::function<void(const content_sink&)>& produce);
 
 /// The files write_run_directory writes, by name (the figures are the plotting script's);
-/// occupancy.csv only when the manifest records occupancy.
+/// occupancy.csv only when the manifest records occupancy. The learner's reports add learner.csv
+/// and learner_<table>.csv, named by the tables of the reports.
 inline constexpr std::array<const char*, 8> run_directory_files{
     "manifest.resolved.json", "provenance.json", "episodes.csv", "intrinsic.csv",
     "evaluation.csv",         "runs.csv",        "summary.json", "occupancy.csv"};
@@ -56,8 +57,9 @@ struct provenance_info {
 };
 
 /// Everything the run directory holds: manifest.resolved.json, provenance.json, episodes.csv,
-/// intrinsic.csv, evaluation.csv, runs.csv, summary.json and, when the manifest records
-/// occupancy, occupancy.csv.
+/// intrinsic.csv, evaluation.csv, runs.csv, summary.json, when the manifest records occupancy,
+/// occupancy.csv and, when the learner reports what it learned, learner.csv and
+/// learner_<table>.csv.
 void write_run_directory(const std::filesystem::path& dir, const manifest& m,
                          const std::vector<run_result>& results, const provenance_info& info);
 

@@ -44,6 +44,13 @@ struct occupancy_row {
   std::int64_t steps;
 };
 
+/// What the learner said it had learned (learner::report()) at one point of training: learner.csv
+/// and learner_<table>.csv.
+struct learner_report {
+  std::int64_t step; ///< training steps taken before the report
+  std::string json;  ///< the report, as JSON text
+};
+
 /// What one run produced. Every field is saved, one by one, in the run's record (run_store.cpp's
 /// encode_run): a field added here must be added there too, or a resumed sweep loses it.
 struct run_result {
@@ -66,6 +73,9 @@ struct run_result {
   std::vector<episode_row> episodes;
   /// For each recorded feature, in order, one row per value between its bounds.
   std::vector<occupancy_row> occupancy;
+  /// The learner's report after every evaluation and at the end of training, in order; none when
+  /// its report is empty.
+  std::vector<learner_report> reports;
 };
 
 /// The seed from which every stream of run (root, seed index) derives: the environment's
