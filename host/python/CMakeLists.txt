@@ -23,3 +23,15 @@ add_custom_command(OUTPUT ${imrl_compare_built}
 add_custom_target(imrl_compare_script ALL DEPENDS ${imrl_compare_built})
 add_dependencies(imrl_compare_script imrl_plot_script)
 install(PROGRAMS imrl_compare.py DESTINATION ${CMAKE_INSTALL_DATADIR}/imrl)
+
+# imrl_option_use.py (option use from the learner's reports) is imported by both scripts.
+set(imrl_option_use_source ${CMAKE_CURRENT_SOURCE_DIR}/imrl_option_use.py)
+set(imrl_option_use_built ${PROJECT_BINARY_DIR}/${CMAKE_INSTALL_DATADIR}/imrl/imrl_option_use.py)
+add_custom_command(OUTPUT ${imrl_option_use_built}
+                   COMMAND ${CMAKE_COMMAND} -E copy ${imrl_option_use_source} ${imrl_option_use_built}
+                   DEPENDS ${imrl_option_use_source}
+                   COMMENT "Copying imrl_option_use.py to ${CMAKE_INSTALL_DATADIR}/imrl"
+                   VERBATIM)
+add_custom_target(imrl_option_use_script ALL DEPENDS ${imrl_option_use_built})
+add_dependencies(imrl_plot_script imrl_option_use_script)
+install(FILES imrl_option_use.py DESTINATION ${CMAKE_INSTALL_DATADIR}/imrl)

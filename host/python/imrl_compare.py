@@ -30,6 +30,10 @@ Metrics (T is the variant's number of training steps):
                                      when some variant was rewarded late)
   share of late steps at each value  occupancy.csv: a seed's steps at the value over its steps at
   of each recorded feature           all values of the feature (no value is better)
+  option use of each event           learner.csv and learner_options.csv (the options learner's
+                                     reports): the shares of behaviour decisions that chose the
+                                     event's option and of steps taken inside it, over the whole
+                                     run (imrl_option_use.py; no value is better)
 The acquisition steps and achievement rates are shown when evaluation.csv has rows. The baseline
 is --baseline, else the manifest's top-level "baseline", else "base" when it ran,
 else the first variant. Variants of the manifest without a successful run are left out.
@@ -54,6 +58,7 @@ import zlib
 # The shared readers and figure writer live in imrl_plot.py, installed beside this script.
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import imrl_plot as plot  # noqa: E402
+import imrl_option_use as option_use  # noqa: E402
 
 plt = plot.plt
 np = plot.np
@@ -576,7 +581,9 @@ def compare_run(run_dir, baseline, resamples, bootstrap_seed):
               achievement_group(evaluation, seeds, events)] if evaluation else []
     if any(row["return_ext"] != 0 for row in episodes):
         groups += [late_return_group(late), reward_interval_group(late)]
-    groups = [group for group in groups if group.metrics] + occupancy_groups(occupancy, seeds)
+    groups.append(option_use.compare_group(run_dir, seeds, metric, metric_group))
+    groups = [group for group in groups if group is not None and group.metrics] \
+        + occupancy_groups(occupancy, seeds)
     context = {
         "name": str(manifest.get("name", os.path.basename(os.path.abspath(run_dir)))),
         "baseline": choose_baseline(baseline, manifest, seeds, manifest_path),

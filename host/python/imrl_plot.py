@@ -8,6 +8,9 @@ for each variant, as PNG (150 dpi) and SVG:
   fig2-intrinsic-first5000  intrinsic reward of each salient event over the first 5,000 steps
   fig2-intrinsic            the same over the whole run
   fig3-steps-to-event       steps to each event at every evaluation: median and interquartile range
+  fig4-option-use           with the options learner's reports (learner_options.csv): per event, the
+                            share of behaviour decisions that chose its option and of steps taken
+                            inside it, median and interquartile range (imrl_option_use.py)
 With one variant the files are named as above; with several, each name ends in "-<variant>".
 Figure 2 draws one run, the variant's first seed in the manifest's order, and the median over
 seeds; Figure 3 counts an evaluation that missed an event as the whole horizon.
@@ -379,6 +382,8 @@ def draw_steps_to_event(context, variant, settings, stem):
 
 
 def plot_run(run_dir, out_dir, bin_width):
+    # Imported here, as it imports this module for its readers and figure writer.
+    import imrl_option_use as option_use
     manifest = read_manifest(run_dir)
     evaluation = read_table(os.path.join(run_dir, "evaluation.csv"), EVALUATION_COLUMNS,
                             {"step", "steps", "achieved"})
@@ -416,6 +421,7 @@ def plot_run(run_dir, out_dir, bin_width):
                        f"intrinsic reward of each salient event, whole run "
                        f"({last_step:,.0f} steps)")
         draw_steps_to_event(context, variant, settings, f"fig3-steps-to-event{suffix}")
+        option_use.draw_figure(run_dir, context, variant, f"fig4-option-use{suffix}")
 
 
 def main(argv=None):
