@@ -29,7 +29,15 @@ def read_reports(run_dir):
     scalars_path = os.path.join(run_dir, "learner.csv")
     if not os.path.exists(options_path) or not os.path.exists(scalars_path):
         return None
-    scalars = plot.read_table(scalars_path, SCALAR_COLUMNS, {"step", "steps", "decisions"})
+    # The runs of other learners (another variant's) leave these columns empty: they have no
+    # options.
+    scalars = []
+    for row in plot.read_table(scalars_path, SCALAR_COLUMNS, {"step"}):
+        try:
+            row["steps"], row["decisions"] = float(row["steps"]), float(row["decisions"])
+        except ValueError:
+            continue
+        scalars.append(row)
     options = plot.read_table(options_path, OPTION_COLUMNS, {"step", "invocations", "steps_executed"})
     return scalars, options
 
