@@ -13,8 +13,15 @@ command_action add_validate_command(CLI::App& app) {
     if (!*cmd) return -1;
     registry::registry reg = make_registry();
     const runtime::manifest m = load_manifest(*o, reg);
-    fmt::print("{}: valid: {} variant(s) x {} seed(s), output {}\n", o->file, m.variants.size(), m.seeds.size(),
-               m.output.string());
+    const std::size_t runs = m.variants.size() * m.seeds.size();
+    if (m.sweep_points > 0) {
+      fmt::print("{}: valid: {} point(s) x {} variant(s) swept = {} variant(s) x {} seed(s) = {} run(s), output {}\n",
+                 o->file, m.sweep_points, m.variants.size() / m.sweep_points, m.variants.size(), m.seeds.size(), runs,
+                 m.output.string());
+    } else {
+      fmt::print("{}: valid: {} variant(s) x {} seed(s) = {} run(s), output {}\n", o->file, m.variants.size(),
+                 m.seeds.size(), runs, m.output.string());
+    }
     for (const auto& v : m.variants) {
       fmt::print("  {}: {} + {}", v.variant, v.environment.plugin, v.learner.plugin);
       for (const auto& s : v.motivation) fmt::print(" + {} x {}", s.plugin, s.weight);

@@ -23,3 +23,16 @@ add_custom_command(OUTPUT ${imrl_compare_built}
 add_custom_target(imrl_compare_script ALL DEPENDS ${imrl_compare_built})
 add_dependencies(imrl_compare_script imrl_plot_script)
 install(PROGRAMS imrl_compare.py DESTINATION ${CMAKE_INSTALL_DATADIR}/imrl)
+
+# imrl_sensitivity.py, imported by imrl_compare.py, reports how a sweep's metrics move with its
+# parameters; it sits beside it too.
+set(imrl_sensitivity_source ${CMAKE_CURRENT_SOURCE_DIR}/imrl_sensitivity.py)
+set(imrl_sensitivity_built ${PROJECT_BINARY_DIR}/${CMAKE_INSTALL_DATADIR}/imrl/imrl_sensitivity.py)
+add_custom_command(OUTPUT ${imrl_sensitivity_built}
+                   COMMAND ${CMAKE_COMMAND} -E copy ${imrl_sensitivity_source} ${imrl_sensitivity_built}
+                   DEPENDS ${imrl_sensitivity_source}
+                   COMMENT "Copying imrl_sensitivity.py to ${CMAKE_INSTALL_DATADIR}/imrl"
+                   VERBATIM)
+add_custom_target(imrl_sensitivity_script ALL DEPENDS ${imrl_sensitivity_built})
+add_dependencies(imrl_compare_script imrl_sensitivity_script)
+install(FILES imrl_sensitivity.py DESTINATION ${CMAKE_INSTALL_DATADIR}/imrl)

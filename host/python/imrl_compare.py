@@ -54,6 +54,7 @@ import zlib
 # The shared readers and figure writer live in imrl_plot.py, installed beside this script.
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import imrl_plot as plot  # noqa: E402
+import imrl_sensitivity as sensitivity  # noqa: E402
 
 plt = plot.plt
 np = plot.np
@@ -560,7 +561,8 @@ def compare_run(run_dir, baseline, resamples, bootstrap_seed):
         raise plot.input_error(f"{summary_path}: no variant has a successful run")
     steps = {}
     for variant in seeds:
-        steps[variant] = positive_int(plot.variant_settings(manifest, variant).get("steps")) \
+        steps[variant] = positive_int(summary["variants"][variant].get("steps")) \
+            or positive_int(plot.variant_settings(manifest, variant).get("steps")) \
             or positive_int(summary.get("steps"))
         if steps[variant] is None:
             raise plot.input_error(f"{manifest_path}: variant {variant} has no positive "
@@ -594,14 +596,21 @@ def compare_run(run_dir, baseline, resamples, bootstrap_seed):
     plt.rcParams["svg.hashsalt"] = "imrl"  # stable element ids, so reruns give identical SVGs
     plt.rcParams["svg.fonttype"] = "none"  # text stays text: searchable and editable
     drawn = {draw_group(context, group, results, figures) for group in groups}
+    sensitivity_section, sensitivity_json = sensitivity.report(context, groups, results, summary,
+                                                               figures)
     # A figure of an earlier comparison whose metric group is gone now would contradict the report.
     for name in sorted(os.listdir(figures)):
         stem, extension = os.path.splitext(name)
         if stem.startswith("compare-") and extension in (".png", ".svg") and stem not in drawn:
             os.remove(os.path.join(figures, name))
+    report = json_report(context, groups, results)
+    if sensitivity_json:
+        report["sensitivity"] = sensitivity_json
     write_text(os.path.join(run_dir, "comparison.json"),
-               json.dumps(json_report(context, groups, results), indent=2, allow_nan=False) + "\n")
-    write_text(os.path.join(run_dir, "comparison.md"), markdown_report(context, groups, results))
+               json.dumps(report, indent=2, allow_nan=False) + "\n")
+    write_text(os.path.join(run_dir, "comparison.md"),
+               markdown_report(context, groups, results)
+               + (f"\n{sensitivity_section}" if sensitivity_section else ""))
 
 
 def main(argv=None):

@@ -134,7 +134,9 @@ def ordered_unique(values):
 
 def manifest_variants(manifest):
     """The variant names the manifest runs, in the host's order: "base" (unless run_base is
-    false), then the variants by name."""
+    false), then the variants by name; none with a sweep, whose points the result files name."""
+    if manifest.get("sweep"):
+        return []
     names = [] if manifest.get("run_base", True) is False else ["base"]
     patches = manifest.get("variants")
     if isinstance(patches, dict):

@@ -14,3 +14,9 @@ foreach(group IN ITEMS statistics metrics outputs errors host)
   # The host finds only the in-tree plugins, whatever the environment says.
   set_tests_properties(compare.${group} PROPERTIES TIMEOUT 600 ENVIRONMENT "IMRL_PLUGIN_PATH=")
 endforeach()
+
+# The sensitivity section of a swept run directory's comparison (imrl_sensitivity.py).
+add_test(NAME compare.sensitivity
+         COMMAND ${IMRL_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/sensitivity_test.py
+                 ${PROJECT_SOURCE_DIR}/host/python/imrl_compare.py)
+set_tests_properties(compare.sensitivity PROPERTIES TIMEOUT 600)

@@ -114,6 +114,37 @@ TEST_F(e2e, SameManifestTwiceAndAnyJobCountGiveIdenticalFiles) {
   EXPECT_EQ(resolved_without_output(out("j1")), resolved_without_output(out("j2")));
 }
 
+TEST_F(e2e, ASweepIsTheSameWhateverTheJobCountAndSharesEachSeedsRandomStreams) {
+  const std::string sweep = data("gridworld-sweep.json");
+  const auto validated = host("validate " + sweep);
+  EXPECT_EQ(validated.status, 0) << validated.output;
+  EXPECT_NE(validated.output.find("valid: 4 point(s) x 2 variant(s) swept = 8 variant(s) x 3 seed(s) = 24 run(s)"),
+            std::string::npos)
+      << validated.output;
+  ASSERT_EQ(host("run " + sweep + " --no-plot --jobs 1 --out '" + out("j1").string() + "'").status, 0);
+  ASSERT_EQ(host("run " + sweep + " --no-plot --jobs 2 --out '" + out("j2").string() + "'").status, 0);
+  for (const char* f : deterministic_files)
+    EXPECT_EQ(read(out("j1") / f), read(out("j2") / f)) << f << " differs between --jobs 1 and --jobs 2";
+  const auto summary = nlohmann::json::parse(read(out("j1") / "summary.json"));
+  const auto& point = summary.at("variants").at("fast,gamma=0.9,beta=0.5");
+  EXPECT_EQ(point.at("over"), "fast");
+  EXPECT_EQ(point.at("point").dump(), R"({"/learner/params/gamma":0.9,"/motivation/0/params/beta":0.5})");
+
+  // The point with the base's own values runs exactly as the base of the same manifest without
+  // a sweep: the same seeds' streams, whatever else the sweep holds.
+  ASSERT_EQ(host("run " + data("gridworld-small.json") + " --no-plot --out '" + out("plain").string() + "'").status, 0);
+  const auto rows_of = [](const std::string& csv, const std::string& prefix) {
+    std::string rows;
+    std::istringstream lines(csv);
+    for (std::string line; std::getline(lines, line);)
+      if (line.starts_with(prefix)) rows += line.substr(prefix.size()) + "\n";
+    return rows;
+  };
+  const std::string same_point = rows_of(read(out("j1") / "episodes.csv"), "\"gamma=0.99,beta=0.1\",");
+  EXPECT_FALSE(same_point.empty());
+  EXPECT_EQ(same_point, rows_of(read(out("plain") / "episodes.csv"), "base,"));
+}
+
 TEST_F(e2e, DifferentRootSeedsGiveDifferentTrajectories) {
   ASSERT_EQ(host("run " + data("gridworld-small.json") + " --no-plot --out '" + out("s7").string() + "'").status, 0);
   ASSERT_EQ(host("run " + data("gridworld-small.json") + " --no-plot --set /seeds/root=8 --out '" + out("s8").string() + "'").status, 0);

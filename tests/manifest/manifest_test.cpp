@@ -473,7 +473,7 @@ TEST(ManifestErrors, UnknownTopLevelKey) {
   EXPECT_EQ(error_of(edit(valid_manifest, R"("steps": 25000,)", R"("steps": 25000, "colour": 1,)")),
             "[imrl.manifest.unknown_key] manifest.json:6: /colour: unknown top-level key; expected one of name, "
             "description, environment, learner, motivation, steps, seeds, evaluation, output, plugin_path, "
-            "run_base, variants, baseline, occupancy");
+            "run_base, variants, baseline, occupancy, sweep, sweep_mode");
 }
 
 TEST(ManifestErrors, UnknownParameter) {
@@ -734,6 +734,131 @@ TEST(ManifestLineOf, IsZeroForWhatIsNotThere) {
 
 TEST(ManifestLineOf, TheLastOfDuplicateKeysCountsAsItDoesForTheParser) {
   EXPECT_EQ(imrl::runtime::line_of("{\"k\": 1,\n \"k\": 2}", json::json_pointer("/k")), 2);
+}
+
+// --- sweep ------------------------------------------------------------------------------------
+
+const std::string swept_manifest = R"({
+  "name": "grid-sweep",
+  "environment": {"plugin": "test/grid-v1", "params": {"size": 7}},
+  "learner": {"plugin": "test/q-learning-v1", "params": {"alpha": 0.2, "gamma": 0.99}},
+  "motivation": [{"plugin": "test/count-v1", "params": {"beta": 0.5}}],
+  "steps": 1000,
+  "seeds": 2,
+  "sweep": {"/motivation/0/params/beta": [1, 2, 0.25],
+            "/learner/params/gamma": [0.5, 0.9]},
+  "variants": {"fast": {"learner": {"params": {"alpha": 0.5}}}}
+})";
+
+std::vector<std::string> variant_names(const manifest& m) {
+  std::vector<std::string> names;
+  for (const auto& e : m.variants) names.push_back(e.variant);
+  return names;
+}
+
+TEST(ManifestSweep, ProductOverTheBaseAndEachNamedVariantInCanonicalOrder) {
+  const auto m = resolve_text(swept_manifest);
+  // Pointers sorted as text (/learner... before /motivation...), the first varying slowest; each
+  // list in its own order; the base's points, then each named variant's.
+  const std::vector<std::string> expected{
+      "gamma=0.5,beta=1",      "gamma=0.5,beta=2",      "gamma=0.5,beta=0.25",      "gamma=0.9,beta=1",
+      "gamma=0.9,beta=2",      "gamma=0.9,beta=0.25",   "fast,gamma=0.5,beta=1",    "fast,gamma=0.5,beta=2",
+      "fast,gamma=0.5,beta=0.25", "fast,gamma=0.9,beta=1", "fast,gamma=0.9,beta=2", "fast,gamma=0.9,beta=0.25"};
+  EXPECT_EQ(variant_names(m), expected);
+  EXPECT_EQ(m.sweep_points, 6U);
+  const auto& point = m.variants[5];
+  EXPECT_EQ(point.learner.params["gamma"], 0.9);
+  EXPECT_EQ(point.learner.params["alpha"], 0.2);
+  EXPECT_EQ(point.motivation.at(0).params["beta"].dump(), "0.25");
+  EXPECT_EQ(point.over, "base");
+  EXPECT_EQ(point.point.dump(), R"({"/learner/params/gamma":0.9,"/motivation/0/params/beta":0.25})");
+  const auto& over_fast = m.variants[7];
+  EXPECT_EQ(over_fast.learner.params["alpha"], 0.5); // the named variant's patch, then the point
+  EXPECT_EQ(over_fast.learner.params["gamma"], 0.5);
+  EXPECT_EQ(over_fast.motivation.at(0).params["beta"].dump(), "2.0"); // normalised to a real
+  EXPECT_EQ(over_fast.over, "fast");
+  // The resolved manifest keeps the sweep as given, so that it repeats the same variants.
+  EXPECT_EQ(m.resolved["sweep"], json::parse(swept_manifest)["sweep"]);
+  EXPECT_EQ(m.resolved["sweep_mode"], "product");
+  EXPECT_EQ(m.resolved["variants"].dump(), R"({"fast":{"learner":{"params":{"alpha":0.5}}}})");
+}
+
+TEST(ManifestSweep, ZipPairsListsOfEqualLengthAndRunBaseFalseLeavesOnlyTheNamedVariants) {
+  auto doc = json::parse(swept_manifest);
+  doc["sweep"] = {{"/learner/params/gamma", {0.5, 0.9}}, {"/motivation/0/params/beta", {1, 2}}};
+  doc["sweep_mode"] = "zip";
+  doc["run_base"] = false;
+  fake_resolver resolver;
+  const auto m = resolve_manifest(doc, source_of(doc.dump(2)), resolver);
+  EXPECT_EQ(variant_names(m), (std::vector<std::string>{"fast,gamma=0.5,beta=1", "fast,gamma=0.9,beta=2"}));
+  EXPECT_EQ(m.sweep_points, 2U);
+  EXPECT_EQ(m.resolved["sweep_mode"], "zip");
+
+  doc["sweep"]["/motivation/0/params/beta"] = {1, 2, 3};
+  EXPECT_EQ(error_of(doc.dump(2)),
+            "[imrl.manifest.sweep] manifest.json:32: /sweep/~1motivation~10~1params~1beta: sweep_mode \"zip\" pairs "
+            "lists of equal length, but /motivation/0/params/beta has 3 values and /learner/params/gamma has 2");
+}
+
+TEST(ManifestSweep, NamesEachValueSafelyAndTellsPointersWithTheSameLastKeyApart) {
+  const std::string text = R"({
+  "name": "names",
+  "environment": {"plugin": "test/grid-v1"},
+  "learner": {"plugin": "test/options-v1"},
+  "motivation": [{"plugin": "test/novelty-v1"}],
+  "steps": 10,
+  "seeds": 1,
+  "sweep": {"/learner/params/tau": [0.5], "/motivation/0/params/tau": [2],
+            "/environment/params/layout": ["rooms"], "/environment/params/goals": [[[1, 1]], [[2, 2], [3, 3]]]}
+})";
+  const auto m = resolve_text(text);
+  EXPECT_EQ(variant_names(m), (std::vector<std::string>{"goals=#1,layout=rooms,learner.params.tau=0.5,0.params.tau=2",
+                                                        "goals=#2,layout=rooms,learner.params.tau=0.5,0.params.tau=2"}));
+  EXPECT_EQ(m.variants[1].environment.params["goals"].dump(), "[[2,2],[3,3]]");
+}
+
+TEST(ManifestSweep, ABadPointIsReportedWhereTheSweepListsItWithThePointsName) {
+  EXPECT_EQ(error_of(edit(swept_manifest, "[0.5, 0.9]", "[0.5, 1.5]")),
+            "[imrl.manifest.range] manifest.json:9: /sweep/~1learner~1params~1gamma/1 (in variant "
+            "'gamma=1.5,beta=1'): 1.5 is outside [0, 1]");
+  EXPECT_EQ(error_of(edit(swept_manifest, "/learner/params/gamma", "/learner/params/gama")),
+            "[imrl.manifest.unknown_key] manifest.json:9: /sweep/~1learner~1params~1gama/0 (in variant "
+            "'gama=0.5,beta=1'): unknown parameter of test/q-learning-v1; did you mean 'gamma'?");
+  // A value the point does not set is reported where it is, naming the point's variant.
+  EXPECT_EQ(error_of(edit(swept_manifest, R"("alpha": 0.5)", R"("alpha": 5)")),
+            "[imrl.manifest.range] manifest.json:10: /variants/fast/learner/params/alpha (in variant "
+            "'fast,gamma=0.5,beta=1'): 5 is outside [0, 1]");
+  EXPECT_EQ(error_of(edit(swept_manifest, "/motivation/0/params/beta", "/motivation/1/params/beta")),
+            "[imrl.manifest.sweep] manifest.json:8: /sweep/~1motivation~11~1params~1beta/0 (in variant "
+            "'gamma=0.5,beta=1'): /motivation is an array of 1, which has no element '1' for this point to set");
+  EXPECT_EQ(error_of(edit(swept_manifest, "/learner/params/gamma", "/seeds/count")),
+            "[imrl.manifest.sweep] manifest.json:9: /sweep/~1seeds~1count: a sweep may change only what a "
+            "variant may change, environment, learner, motivation, steps, evaluation; '/seeds/count' points "
+            "elsewhere");
+  EXPECT_EQ(error_of(edit(swept_manifest, "[1, 2, 0.25]", "[1, 2, 1.0]")),
+            "[imrl.manifest.duplicate] manifest.json:8: /sweep/~1motivation~10~1params~1beta/2: 1.0 appears twice "
+            "in the list of /motivation/0/params/beta (also at index 0)");
+  EXPECT_EQ(error_of(edit(swept_manifest, "[1, 2, 0.25]", "[]")),
+            "[imrl.manifest.type] manifest.json:8: /sweep/~1motivation~10~1params~1beta: expected a non-empty list "
+            "of values for /motivation/0/params/beta, found an array");
+  EXPECT_EQ(error_of(edit(swept_manifest, R"("seeds": 2,)", R"("seeds": 2, "sweep_mode": "grid",)")),
+            "[imrl.manifest.choice] manifest.json:7: /sweep_mode: expected one of product|zip, found \"grid\"");
+}
+
+TEST(ManifestSweep, AnOverrideReplacesASweepsList) {
+  auto doc = json::parse(swept_manifest);
+  imrl::runtime::apply_override(doc, "/sweep/~1learner~1params~1gamma=[0.7]");
+  imrl::runtime::apply_override(doc, "/sweep/~1motivation~10~1params~1beta=[3]");
+  fake_resolver resolver;
+  const auto m = resolve_manifest(doc, source_of(doc.dump(2)), resolver);
+  EXPECT_EQ(variant_names(m), (std::vector<std::string>{"gamma=0.7,beta=3", "fast,gamma=0.7,beta=3"}));
+}
+
+TEST(ManifestSweep, AnEmptySweepChangesNothing) {
+  const auto m = resolve_text(edit(valid_manifest, R"("steps": 25000,)", R"("steps": 25000, "sweep": {},)"));
+  EXPECT_EQ(variant_names(m), (std::vector<std::string>{"base", "extrinsic-only", "fast"}));
+  EXPECT_EQ(m.sweep_points, 0U);
+  EXPECT_FALSE(m.resolved.contains("sweep"));
 }
 
 // --- apply_override ---------------------------------------------------------------------------

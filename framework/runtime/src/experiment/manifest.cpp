@@ -2,6 +2,7 @@
 
 #include "json_text.hpp"
 #include "manifest_check.hpp"
+#include "sweep.hpp"
 
 #include <fmt/format.h>
 
@@ -21,10 +22,10 @@ namespace fs = std::filesystem;
 using json = nlohmann::json;
 using json_pointer = json::json_pointer;
 
-const std::array<std::string, 14> top_level_keys{"name",       "description", "environment", "learner",
+const std::array<std::string, 16> top_level_keys{"name",       "description", "environment", "learner",
                                                  "motivation", "steps",       "seeds",       "evaluation",
                                                  "output",     "plugin_path", "run_base",    "variants",
-                                                 "baseline",   "occupancy"};
+                                                 "baseline",   "occupancy",   "sweep",       "sweep_mode"};
 /// What a variant may change; the other top-level keys describe the whole manifest.
 const std::array<std::string, 5> experiment_keys{"environment", "learner", "motivation", "steps", "evaluation"};
 const std::array<std::string, 2> component_keys{"plugin", "params"};
@@ -664,6 +665,9 @@ manifest resolve_manifest(const json& doc, const manifest_source& source, plugin
     check.fail("manifest.nothing_to_run", json_pointer("/run_base"),
                "run_base is false and there are no variants, so nothing would run");
   resolved["variants"] = variants;
+  const sweep_plan sweep = read_sweep(doc, experiment_keys, check);
+  m.sweep_points = sweep.points.size();
+  if (!sweep.points.empty()) resolved.update(sweep.resolved);
 
   if (!m.plugin_path.empty()) resolver.append_search_path(m.plugin_path);
   plugin_cache plugins(resolver);
@@ -672,14 +676,30 @@ manifest resolve_manifest(const json& doc, const manifest_source& source, plugin
   // resolved manifest must be able to repeat any run.
   auto base = resolve_experiment(doc, "base", check, plugins);
   resolved.update(experiment_json(base));
-  if (run_base) m.variants.push_back(std::move(base));
 
   json base_doc = doc;
   base_doc.erase("variants");
-  for (const auto& [name, patch] : variants.items()) {
+  const json no_patch = json::object();
+  // Each variant that runs without a sweep; with one, each is combined with every point instead.
+  std::vector<std::pair<std::string, const json*>> runs;
+  if (run_base) runs.emplace_back("base", &no_patch);
+  for (const auto& [name, patch] : variants.items()) runs.emplace_back(name, &patch);
+  for (const auto& [name, patch] : runs) {
+    const manifest_checker variant_check = patch == &no_patch ? check : check.for_variant(name, *patch);
     json merged = base_doc;
-    merged.merge_patch(patch);
-    m.variants.push_back(resolve_experiment(merged, name, check.for_variant(name, patch), plugins));
+    merged.merge_patch(*patch);
+    if (sweep.points.empty()) {
+      m.variants.push_back(patch == &no_patch ? base : resolve_experiment(merged, name, variant_check, plugins));
+      continue;
+    }
+    for (const sweep_point& point : sweep.points) {
+      const std::string point_name = point_variant_name(name, point);
+      const manifest_checker point_check = variant_check.for_point(point_name, point.sources());
+      experiment e = resolve_experiment(with_point(merged, point, point_check), point_name, point_check, plugins);
+      e.over = name;
+      e.point = point.values;
+      m.variants.push_back(std::move(e));
+    }
   }
 
   const occupancy_settings occupancy = resolve_occupancy(doc, check);

@@ -100,20 +100,36 @@ std::string describe_value(const json& value) {
 
 manifest_checker manifest_checker::for_variant(std::string name, const json& patch) const {
   manifest_checker checker(*source_);
+  checker.shown_name_ = name;
   checker.variant_ = std::move(name);
   checker.patch_ = &patch;
+  return checker;
+}
+
+manifest_checker manifest_checker::for_point(std::string name,
+                                             std::vector<std::pair<json_pointer, json_pointer>> sources) const {
+  manifest_checker checker = *this;
+  checker.shown_name_ = std::move(name);
+  checker.point_sources_ = std::move(sources);
   return checker;
 }
 
 std::string manifest_checker::location(const json_pointer& where) const {
   json_pointer shown = where;
   std::string note;
-  if (patch_ != nullptr) {
-    if (patch_->contains(where)) {
-      shown = json_pointer("/variants") / variant_ / where;
-    } else {
-      note = fmt::format(" (in variant '{}')", variant_);
-    }
+  const bool in_variant = patch_ != nullptr || !point_sources_.empty();
+  if (in_variant) note = fmt::format(" (in variant '{}')", shown_name_);
+  const auto from_point = std::find_if(point_sources_.begin(), point_sources_.end(), [&](const auto& source) {
+    const auto target = source.first.to_string();
+    const auto at = where.to_string();
+    return at.starts_with(target) && (at.size() == target.size() || at[target.size()] == '/');
+  });
+  if (from_point != point_sources_.end()) {
+    // The rest of `where` below the pointer the point sets, as a pointer of its own.
+    shown = from_point->second / json_pointer(where.to_string().substr(from_point->first.to_string().size()));
+  } else if (patch_ != nullptr && patch_->contains(where)) {
+    shown = json_pointer("/variants") / variant_ / where;
+    if (point_sources_.empty()) note.clear();
   }
   int line = 0;
   for (auto enclosing = shown; line == 0; enclosing = enclosing.parent_pointer()) {

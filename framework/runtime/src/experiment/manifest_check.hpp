@@ -9,6 +9,8 @@
 #include <span>
 #include <string>
 #include <string_view>
+#include <utility>
+#include <vector>
 
 namespace imrl::runtime {
 
@@ -19,7 +21,9 @@ namespace imrl::runtime {
 ///
 /// A variant is checked as the base merged with its patch. A value the patch holds is reported
 /// where the patch has it (/variants/<name>/...); any other comes from the base and is reported
-/// where the base has it, marked "(in variant '<name>')".
+/// where the base has it, marked "(in variant '<name>')". A point of a sweep is checked as that
+/// document with the point's values set: a value a point sets is reported where the sweep lists it
+/// (/sweep/<pointer>/<index>), marked with the point's variant name, as is any other value.
 class manifest_checker {
 public:
   using json = nlohmann::json;
@@ -30,6 +34,11 @@ public:
 
   /// A checker for the merged document of variant `name`; `patch` must outlive it.
   [[nodiscard]] manifest_checker for_variant(std::string name, const json& patch) const;
+
+  /// This checker for variant `name`, a point of a sweep: each pair of `sources` is a pointer the
+  /// point sets and where the sweep lists its value.
+  [[nodiscard]] manifest_checker for_point(std::string name,
+                                           std::vector<std::pair<json_pointer, json_pointer>> sources) const;
 
   /// "file:line: pointer: " for the value at `where` of the checked document (the line of its
   /// nearest enclosing value that the text holds; no line when the text holds none).
@@ -50,8 +59,10 @@ public:
 
 private:
   const manifest_source* source_;
-  std::string variant_;
+  std::string variant_; ///< the key of the patch in /variants
   const json* patch_ = nullptr;
+  std::string shown_name_; ///< the variant's name in messages: variant_, or a sweep point's name
+  std::vector<std::pair<json_pointer, json_pointer>> point_sources_;
 };
 
 } // namespace imrl::runtime

@@ -20,7 +20,7 @@ constexpr std::size_t acquisition_window = 10;
 constexpr std::size_t acquisition_needed = 8;
 constexpr std::size_t final_window = 20;
 
-/// RFC 4180 quoting, for the free-text fields (reasons); names and numbers never need it.
+/// RFC 4180 quoting, for the free-text fields (reasons) and variant names (a sweep's hold commas).
 std::string csv_field(std::string_view s) {
   if (s.find_first_of(",\"\n\r") == std::string_view::npos) return std::string(s);
   std::string out = "\"";
@@ -59,7 +59,7 @@ void long_csv(const content_sink& sink, const manifest& m, const std::vector<run
   }
   const auto format = [&](const piece& p, fmt::memory_buffer& out) {
     out.clear();
-    const std::string prefix = fmt::format(FMT_COMPILE("{},{},"), m.variants[p.run->variant_index].variant, p.run->seed);
+    const std::string prefix = fmt::format(FMT_COMPILE("{},{},"), csv_field(m.variants[p.run->variant_index].variant), p.run->seed);
     const auto& rows = rows_of(*p.run);
     for (std::size_t i = p.begin; i < p.end; ++i) {
       out.append(prefix);
@@ -171,7 +171,12 @@ nlohmann::json summarize(const manifest& m, const std::vector<run_result>& resul
     }
     nlohmann::json seeds = nlohmann::json::array();
     for (const run_result* r : runs) seeds.push_back(r->seed);
-    variants[m.variants[v].variant] = {{"runs", runs.size()}, {"seeds", seeds}, {"events", events}};
+    variants[m.variants[v].variant] = {
+        {"runs", runs.size()}, {"seeds", seeds}, {"steps", m.variants[v].steps}, {"events", events}};
+    if (!m.variants[v].over.empty()) {
+      variants[m.variants[v].variant]["over"] = m.variants[v].over;
+      variants[m.variants[v].variant]["point"] = m.variants[v].point;
+    }
   }
   return {{"name", m.name},
           {"steps", m.variants.empty() ? 0 : m.variants.front().steps},
@@ -247,7 +252,7 @@ void write_run_directory(const std::filesystem::path& dir, const manifest& m, co
 
   std::string runs = "variant,seed,status,reason,seconds\n";
   for (const run_result& r : results) {
-    fmt::format_to(std::back_inserter(runs), "{},{},{},{},{:.3f}\n", m.variants[r.variant_index].variant, r.seed,
+    fmt::format_to(std::back_inserter(runs), "{},{},{},{},{:.3f}\n", csv_field(m.variants[r.variant_index].variant), r.seed,
                    r.ok ? "ok" : "failed", csv_field(r.error), r.seconds);
   }
   write_file_atomically(dir / "runs.csv", runs);

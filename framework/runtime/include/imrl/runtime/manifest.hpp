@@ -10,6 +10,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include <cstddef>
 #include <cstdint>
 #include <filesystem>
 #include <memory>
@@ -77,6 +78,10 @@ struct experiment {
   std::int64_t steps = 0;
   evaluation_settings evaluation;
   occupancy_settings occupancy; ///< the manifest's, the same for every variant
+  /// A point of the manifest's sweep only: the variant it is combined with ("base" or a named
+  /// variant), and its values, pointer (as the sweep writes it) -> value. Empty otherwise.
+  std::string over;
+  nlohmann::json point = nlohmann::json::object();
 };
 
 struct manifest {
@@ -85,7 +90,10 @@ struct manifest {
   std::vector<std::uint64_t> seeds;      ///< seed indices; each run (variant, seed) derives its streams from (root_seed, seed)
   std::filesystem::path output;          ///< the run directory (absolute)
   std::vector<std::filesystem::path> plugin_path;
-  std::vector<experiment> variants;      ///< base first (unless run_base is false), then variants by name
+  /// Base first (unless run_base is false), then variants by name. With a sweep, each of those
+  /// combined with every point of the sweep instead, in the sweep's canonical order.
+  std::vector<experiment> variants;
+  std::size_t sweep_points = 0;          ///< points of the sweep; 0 without one
   std::string baseline;                  ///< the variant comparisons measure against; empty: the default
   nlohmann::json resolved;               ///< the whole manifest with every default filled in
 };
@@ -95,7 +103,7 @@ struct manifest {
 /// its line when it can be found in source.text, what was expected, and "did you mean" for near
 /// misses. Ids: "manifest.unknown_key", "manifest.missing_key", "manifest.type", "manifest.range",
 /// "manifest.choice", "manifest.kind", "manifest.capability", "manifest.variant",
-/// "manifest.conflict" and "manifest.duplicate" (seeds), "manifest.nothing_to_run", and the
+/// "manifest.conflict" and "manifest.duplicate" (seeds, sweep), "manifest.sweep", "manifest.nothing_to_run", and the
 /// resolver's own ("registry.unknown_id", ...) prefixed with where the id is written.
 ///
 /// Numbers: an integer is accepted where a real is expected, and a real with no fractional part
@@ -105,7 +113,10 @@ struct manifest {
 /// value its patch sets points into the patch (/variants/<name>/...), an error in a base value
 /// that only the variant rejects points at the base value and adds "(in variant '<name>')".
 /// Evaluation policy "skill" is refused for a learner without skill_policy_capability only while
-/// evaluation is enabled.
+/// evaluation is enabled. A `sweep` maps pointers into the experiment keys to lists of values;
+/// every point (the product of the lists, or with sweep_mode "zip" the lists paired) is resolved
+/// over the base and over each named variant, and an error in a value a point sets points into
+/// the sweep (/sweep/<pointer>/<index>) and names the point's variant.
 [[nodiscard]] manifest resolve_manifest(const nlohmann::json& doc, const manifest_source& source,
                                         plugin_resolver& resolver);
 
