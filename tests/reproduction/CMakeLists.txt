@@ -14,3 +14,9 @@ foreach(name noisy-tv playroom)
                    ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/${name} ${name})
   set_tests_properties(reproduction.${name} PROPERTIES ENVIRONMENT "IMRL_PLUGIN_PATH=" TIMEOUT 600)
 endforeach()
+
+# The short form of the tau x gamma sweep docs/reproduction.md reports: every point, 2 seeds.
+add_test(NAME reproduction.sensitivity_short
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/run_sensitivity.sh $<TARGET_FILE:imrl> ${IMRL_SYSTEM_PYTHON}
+                 ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/sensitivity-short)
+set_tests_properties(reproduction.sensitivity_short PROPERTIES ENVIRONMENT "IMRL_PLUGIN_PATH=" TIMEOUT 600)
