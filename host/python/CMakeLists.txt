@@ -24,14 +24,19 @@ add_custom_target(imrl_compare_script ALL DEPENDS ${imrl_compare_built})
 add_dependencies(imrl_compare_script imrl_plot_script)
 install(PROGRAMS imrl_compare.py DESTINATION ${CMAKE_INSTALL_DATADIR}/imrl)
 
-# imrl_option_use.py (option use from the learner's reports) is imported by both scripts.
-set(imrl_option_use_source ${CMAKE_CURRENT_SOURCE_DIR}/imrl_option_use.py)
-set(imrl_option_use_built ${PROJECT_BINARY_DIR}/${CMAKE_INSTALL_DATADIR}/imrl/imrl_option_use.py)
-add_custom_command(OUTPUT ${imrl_option_use_built}
-                   COMMAND ${CMAKE_COMMAND} -E copy ${imrl_option_use_source} ${imrl_option_use_built}
-                   DEPENDS ${imrl_option_use_source}
-                   COMMENT "Copying imrl_option_use.py to ${CMAKE_INSTALL_DATADIR}/imrl"
-                   VERBATIM)
-add_custom_target(imrl_option_use_script ALL DEPENDS ${imrl_option_use_built})
+# Modules the scripts import, beside them: imrl_option_use.py (option use from the learner's
+# reports, for both) and imrl_sensitivity.py (how a sweep's metrics move with its parameters, for
+# imrl_compare.py).
+foreach(module imrl_option_use imrl_sensitivity)
+  set(module_source ${CMAKE_CURRENT_SOURCE_DIR}/${module}.py)
+  set(module_built ${PROJECT_BINARY_DIR}/${CMAKE_INSTALL_DATADIR}/imrl/${module}.py)
+  add_custom_command(OUTPUT ${module_built}
+                     COMMAND ${CMAKE_COMMAND} -E copy ${module_source} ${module_built}
+                     DEPENDS ${module_source}
+                     COMMENT "Copying ${module}.py to ${CMAKE_INSTALL_DATADIR}/imrl"
+                     VERBATIM)
+  add_custom_target(${module}_script ALL DEPENDS ${module_built})
+  install(FILES ${module}.py DESTINATION ${CMAKE_INSTALL_DATADIR}/imrl)
+endforeach()
 add_dependencies(imrl_plot_script imrl_option_use_script)
-install(FILES imrl_option_use.py DESTINATION ${CMAKE_INSTALL_DATADIR}/imrl)
+add_dependencies(imrl_compare_script imrl_option_use_script imrl_sensitivity_script)

@@ -2,6 +2,7 @@
 
 #include "json_text.hpp"
 #include "manifest_check.hpp"
+#include "sweep.hpp"
 
 #include <fmt/format.h>
 
@@ -11,6 +12,7 @@
 #include <cerrno>
 #include <fstream>
 #include <map>
+#include <optional>
 #include <sstream>
 #include <system_error>
 
@@ -22,9 +24,10 @@ namespace fs = std::filesystem;
 using json = nlohmann::json;
 using json_pointer = json::json_pointer;
 
-const std::array<std::string, 15> top_level_keys{
-    "name",       "description", "environment", "representation", "learner",  "motivation", "steps",    "seeds",
-    "evaluation", "output",      "plugin_path", "run_base",       "variants", "baseline",   "occupancy"};
+const std::array<std::string, 17> top_level_keys{
+    "name",       "description", "environment", "representation", "learner",  "motivation", "steps",
+    "seeds",      "evaluation",  "output",      "plugin_path",    "run_base", "variants",   "baseline",
+    "occupancy",  "sweep",       "sweep_mode"};
 /// What a variant may change; the other top-level keys describe the whole manifest.
 const std::array<std::string, 6> experiment_keys{"environment", "representation", "learner",
                                                  "motivation",  "steps",          "evaluation"};
@@ -838,30 +841,58 @@ manifest resolve_manifest(const json& doc, const manifest_source& source, plugin
                  "run_base is false and there are no variants, so nothing would run");
     resolved["variants"] = given;
   });
+  sweep_plan sweep;
+  check.part([&] {
+    sweep = read_sweep(doc, experiment_keys, check);
+    m.sweep_points = sweep.points.size();
+    if (!sweep.points.empty()) resolved.update(sweep.resolved);
+  });
 
   if (found_plugins && !m.plugin_path.empty()) resolver.append_search_path(m.plugin_path);
   plugin_cache plugins(resolver);
 
   // The base is a complete experiment even when it does not run: variants patch it, and the
   // resolved manifest must be able to repeat any run.
-  std::vector<std::string> runnable;
-  if (run_base) runnable.emplace_back("base");
+  std::optional<experiment> base;
   check.part([&] {
-    auto base = resolve_experiment(doc, "base", check, plugins);
-    resolved.update(experiment_json(base));
-    if (run_base) m.variants.push_back(std::move(base));
+    base = resolve_experiment(doc, "base", check, plugins);
+    resolved.update(experiment_json(*base));
   });
 
   json base_doc = doc;
   base_doc.erase("variants");
-  for (const auto& item : variants.items()) {
-    runnable.push_back(item.key());
-    check.part([&] {
-      json merged = base_doc;
-      merged.merge_patch(item.value());
-      m.variants.push_back(
-          resolve_experiment(merged, item.key(), check.for_variant(item.key(), item.value()), plugins));
-    });
+  const json no_patch = json::object();
+  // Each variant that runs without a sweep; with one, each is combined with every point instead.
+  std::vector<std::pair<std::string, const json*>> runs;
+  if (run_base) runs.emplace_back("base", &no_patch);
+  for (const auto& item : variants.items()) runs.emplace_back(item.key(), &item.value());
+  std::vector<std::string> runnable; // the names the baseline may take
+  for (const auto& [name, patch] : runs) {
+    const manifest_checker variant_check = patch == &no_patch ? check : check.for_variant(name, *patch);
+    json merged = base_doc;
+    merged.merge_patch(*patch);
+    if (sweep.points.empty()) {
+      runnable.push_back(name);
+      check.part([&] {
+        if (patch != &no_patch) {
+          m.variants.push_back(resolve_experiment(merged, name, variant_check, plugins));
+        } else if (base) {
+          m.variants.push_back(*base);
+        }
+      });
+      continue;
+    }
+    for (const sweep_point& point : sweep.points) {
+      const std::string point_name = point_variant_name(name, point);
+      runnable.push_back(point_name);
+      check.part([&] {
+        const manifest_checker point_check = variant_check.for_point(point_name, point.sources());
+        experiment e = resolve_experiment(with_point(merged, point, point_check), point_name, point_check, plugins);
+        e.over = name;
+        e.point = point.values;
+        m.variants.push_back(std::move(e));
+      });
+    }
   }
 
   check.part([&] {
