@@ -46,6 +46,23 @@ find_package(Boost 1.74 REQUIRED)
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(CLI11 REQUIRED)
 find_package(Threads REQUIRED)
+# Python and pybind11, for the `imrl` Python package (python/) and imrl/python-v1, a motivation
+# signal written in Python: both are built when both are found. Debian's interpreter is the
+# project's Python; another python3 first on PATH would give CMake another one's headers.
+if(NOT DEFINED Python_EXECUTABLE AND EXISTS /usr/bin/python3)
+  set(Python_EXECUTABLE /usr/bin/python3)
+endif()
+find_package(Python 3.11 COMPONENTS Interpreter Development.Module Development.Embed)
+if(Python_FOUND)
+  find_package(pybind11 2.10 CONFIG)
+endif()
+if(Python_FOUND AND pybind11_FOUND)
+  set(IMRL_WITH_PYTHON ON)
+else()
+  set(IMRL_WITH_PYTHON OFF)
+  message(STATUS "imrl: no Python with pybind11 (Debian: python3-dev pybind11-dev): the Python package and "
+                 "imrl/python-v1 are not built")
+endif()
 
 include(cmake/ImrlPlugin.cmake)
 
@@ -61,6 +78,9 @@ add_subdirectory(registry)
 add_subdirectory(tests/conformance)
 add_subdirectory(plugins)
 add_subdirectory(host)
+if(IMRL_WITH_PYTHON)
+  add_subdirectory(python)
+endif()
 if(IMRL_BUILD_TESTS)
   add_subdirectory(tests)
 endif()

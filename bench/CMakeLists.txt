@@ -17,3 +17,10 @@ if(IMRL_BUILD_TESTS)
   add_test(NAME bench.smoke COMMAND imrl_bench --smoke)
   set_tests_properties(bench.smoke PROPERTIES TIMEOUT 120)
 endif()
+
+# The Python benchmarks (python_bench.py), smoke-tested the same way, where the package is built.
+if(IMRL_BUILD_TESTS AND IMRL_WITH_PYTHON AND NOT CMAKE_CXX_FLAGS MATCHES "-fsanitize")
+  add_test(NAME bench.python_smoke COMMAND ${Python_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/python_bench.py --smoke)
+  set_tests_properties(bench.python_smoke PROPERTIES TIMEOUT 120
+                       ENVIRONMENT "PYTHONPATH=${PROJECT_BINARY_DIR}/python;IMRL_PLUGIN_PATH=")
+endif()

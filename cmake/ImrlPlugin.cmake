@@ -1,6 +1,6 @@
 # imrl_add_plugin(NAME <name> KIND environment|learner|motivation
 #                 ENTRY <file> [SOURCES <file>...] [TESTS <file>...] [LIBRARIES <target>...]
-#                 [CONFORMANCE <file>...])
+#                 [CONFORMANCE <file>...] [CHECK_PARAMS <json>])
 #
 # Builds a plugin the way the host expects it:
 #   imrl_<name>_impl  a static library of SOURCES (when given), which unit tests and static builds link;
@@ -14,7 +14,8 @@
 # When tests are on, the plugin's conformance test <name>.conformance is registered with CTest:
 # CONFORMANCE, when given, is a GoogleTest program linked with imrl::conformance, which sees the
 # plugin library's path as IMRL_PLUGIN_FILE (see imrl/conformance/gtest.hpp); without it, the test
-# runs `imrl check` on the plugin library.
+# runs `imrl check` on the plugin library, with CHECK_PARAMS (a JSON object) as its --params when
+# the defaults alone cannot make an object (a parameter that names a file, say).
 include_guard(GLOBAL)
 
 # GCC marks some libstdc++ template statics (e.g. std::to_string's digit table) STB_GNU_UNIQUE,
@@ -23,7 +24,7 @@ include_guard(GLOBAL)
 set(imrl_plugin_compile_options $<$<CXX_COMPILER_ID:GNU>:-fno-gnu-unique>)
 
 function(imrl_add_plugin)
-  cmake_parse_arguments(PARSE_ARGV 0 arg "" "NAME;KIND;ENTRY" "SOURCES;TESTS;LIBRARIES;CONFORMANCE")
+  cmake_parse_arguments(PARSE_ARGV 0 arg "" "NAME;KIND;ENTRY;CHECK_PARAMS" "SOURCES;TESTS;LIBRARIES;CONFORMANCE")
   if(NOT arg_NAME OR NOT arg_ENTRY)
     message(FATAL_ERROR "imrl_add_plugin: NAME and ENTRY are required")
   endif()
@@ -106,7 +107,11 @@ function(imrl_add_plugin)
       add_dependencies(${module}_conformance ${module})
       add_test(NAME ${arg_NAME}.conformance COMMAND ${module}_conformance)
     elseif(host)
-      add_test(NAME ${arg_NAME}.conformance COMMAND ${host} check $<TARGET_FILE:${module}>)
+      set(check_params)
+      if(arg_CHECK_PARAMS)
+        set(check_params --params ${arg_CHECK_PARAMS})
+      endif()
+      add_test(NAME ${arg_NAME}.conformance COMMAND ${host} check ${check_params} $<TARGET_FILE:${module}>)
     endif()
     if(DEFINED IMRL_PLUGIN_OUTPUT_DIR AND TEST ${arg_NAME}.conformance)
       # In the tree, learners are checked with the environments built here, and nothing else.

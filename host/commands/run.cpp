@@ -178,9 +178,28 @@ void refuse_a_used_directory(const runtime::manifest& m, const run_options& o) {
                                         m.output.string()));
 }
 
+/// Signals written in Python share one interpreter per process, and its GIL runs one thread's
+/// Python at a time: a threaded sweep of them gains nothing from --jobs, an isolated one does.
+void suggest_isolate_for_python_signals(const runtime::manifest& m, const run_options& o) {
+  constexpr std::string_view python_signal = "imrl/python-v1";
+  const unsigned jobs = o.jobs != 0 ? o.jobs : std::thread::hardware_concurrency();
+  if (o.isolate || jobs <= 1 || m.variants.size() * m.seeds.size() <= 1) return;
+  const bool uses_python = std::any_of(m.variants.begin(), m.variants.end(), [&](const runtime::experiment& e) {
+    return std::any_of(e.motivation.begin(), e.motivation.end(),
+                       [&](const runtime::component& c) { return c.plugin == python_signal; });
+  });
+  if (uses_python)
+    fmt::print(stderr,
+               "imrl: note: {} signals run in this process's one Python interpreter, whose GIL runs one thread at a "
+               "time, so --jobs {} threads add no speed; --isolate runs each run in a process (and interpreter) of its "
+               "own, {} at a time\n",
+               python_signal, jobs, jobs);
+}
+
 int run(const run_options& o, const std::string& command_line) {
   registry::registry reg = make_registry();
   const runtime::manifest m = load_manifest(o.manifest, reg);
+  suggest_isolate_for_python_signals(m, o);
   const std::string now = runtime::utc_timestamp();
   if (!o.resume && !o.force) refuse_a_used_directory(m, o);
   const runtime::run_store store = o.resume ? runtime::run_store::resume(m.output, m, now)

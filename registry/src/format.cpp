@@ -27,6 +27,7 @@ std::string_view type_name(param_type type) {
   case param_type::boolean: return "boolean";
   case param_type::string: return "string";
   case param_type::array: return "array";
+  case param_type::object: return "object";
   }
   return "unknown";
 }

@@ -62,6 +62,7 @@ enum class param_type : std::uint32_t {
   boolean, ///< JSON true/false
   string,  ///< JSON string; when `choices` is set, one of them
   array,   ///< JSON array, checked by the plugin itself
+  object,  ///< JSON object, checked by the plugin itself (ABI 1.1)
 };
 
 inline constexpr double unbounded = std::numeric_limits<double>::infinity();
@@ -75,7 +76,9 @@ struct param_spec {
   double min = -unbounded;     ///< inclusive, for real and integer
   double max = unbounded;      ///< inclusive, for real and integer
   const char* choices = "";    ///< for string: allowed values separated by '|', or "" for any
-  const char* unit = "";       ///< e.g. "steps", "cells"; "" when unitless
+  /// e.g. "steps", "cells"; "" when unitless. "path" on a string: a file or folder; a relative
+  /// value that names one beside the manifest reaches the factory as an absolute path.
+  const char* unit = "";
   const char* description = "";
 };
 

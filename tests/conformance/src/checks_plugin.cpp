@@ -101,7 +101,7 @@ std::vector<std::string> split_choices(std::string_view choices) {
 }
 
 std::optional<std::string> default_problem(const param_spec& p) {
-  if (static_cast<std::uint32_t>(p.type) > static_cast<std::uint32_t>(param_type::array))
+  if (static_cast<std::uint32_t>(p.type) > static_cast<std::uint32_t>(param_type::object))
     return fmt::format("its type {} is not one of param_type's", static_cast<std::uint32_t>(p.type));
   if ((p.type == param_type::real || p.type == param_type::integer) && !(p.min <= p.max))
     return fmt::format("its range [{}, {}] is empty", p.min, p.max);
@@ -132,6 +132,9 @@ std::optional<std::string> default_problem(const param_spec& p) {
     return std::nullopt;
   case param_type::array:
     if (!value.is_array()) return fmt::format("its default {} is not an array", value.dump());
+    return std::nullopt;
+  case param_type::object:
+    if (!value.is_object()) return fmt::format("its default {} is not an object", value.dump());
     return std::nullopt;
   }
   return std::nullopt;
@@ -173,6 +176,10 @@ std::vector<json> values_refused_by_schema(const param_spec& p) {
   case param_type::array:
     values.emplace_back("text");
     break;
+  case param_type::object:
+    values.emplace_back("text");
+    values.emplace_back(json::array());
+    break;
   }
   return values;
 }
@@ -182,6 +189,13 @@ const std::vector<json>& malformed_arrays() {
   static const std::vector<json> arrays{json::parse("[null]"), json::parse(R"(["?"])"), json::parse("[[]]"),
                                         json::parse(R"([{"?": 1}])"), json::parse("[-1e300]")};
   return arrays;
+}
+
+/// Objects that are not what any object parameter means: the plugin checks its objects itself.
+const std::vector<json>& malformed_objects() {
+  static const std::vector<json> objects{json::parse(R"({"?": 1})"), json::parse(R"({"": null})"),
+                                         json::parse(R"({"?": [[]]})")};
+  return objects;
 }
 
 /// The values at the edges of what `p`'s schema allows, other than its default.
@@ -205,6 +219,7 @@ std::vector<json> edge_values(const param_spec& p) {
       values.emplace_back(c);
     break;
   case param_type::array:
+  case param_type::object:
     break;
   }
   values.erase(std::remove(values.begin(), values.end(), fallback), values.end());
@@ -411,8 +426,8 @@ child_outcome params_rejected(check_context& ctx) {
                                          pointer, e.what()));
       }
     }
-    if (p.type != param_type::array) continue;
-    for (const json& value : malformed_arrays()) {
+    if (p.type != param_type::array && p.type != param_type::object) continue;
+    for (const json& value : p.type == param_type::array ? malformed_arrays() : malformed_objects()) {
       const json params = ctx.params(json{{p.name, value}});
       try {
         static_cast<void>(create_with_factory(ctx, params));
@@ -427,10 +442,10 @@ child_outcome params_rejected(check_context& ctx) {
   }
   if (problems.empty()) return pass();
   return fail("a value the schema cannot hold (wrong type, out of range, not a choice) is refused by the host with "
-              "an error naming the parameter, and an array the plugin cannot use is refused by its factory "
+              "an error naming the parameter, and an array or object the plugin cannot use is refused by its factory "
               "with std::invalid_argument",
               first_few(problems, 6),
-              "array parameters are left to the plugin: read them with checks and throw std::invalid_argument "
+              "array and object parameters are left to the plugin: read them with checks and throw std::invalid_argument "
               "with a sentence naming the parameter, rather than letting nlohmann::json's own exceptions out");
 }
 

@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <filesystem>
 #include <limits>
 #include <vector>
 
@@ -200,10 +201,20 @@ json manifest_checker::checked_value(const param_spec& spec, const json& value, 
            fmt::format("expected one of {}, found {}{}", spec.choices, describe_value(value),
                        suggestion_suffix(text, choices)));
     }
+    // A file named relative to the manifest's folder is handed to the plugin as an absolute path,
+    // since the plugin cannot know that folder; any other text (a module name) passes as it is.
+    if (std::string_view(spec.unit) == "path" && !text.empty() && std::filesystem::path(text).is_relative()) {
+      const std::filesystem::path beside = source_->base_dir / text;
+      std::error_code error;
+      if (std::filesystem::exists(beside, error)) return json(std::filesystem::absolute(beside).lexically_normal().string());
+    }
     return value;
   }
   case param_type::array:
     if (!value.is_array()) fail("manifest.type", where, expected("an array"));
+    return value;
+  case param_type::object:
+    if (!value.is_object()) fail("manifest.type", where, expected("an object"));
     return value;
   }
   fail("manifest.type", where, "the plugin declares this parameter with a type this host does not know");

@@ -78,12 +78,15 @@ std::optional<std::string> default_problem(const param_spec& p) {
   case param_type::array:
     if (!value.is_array()) return fmt::format("default {} is not an array", shown);
     return std::nullopt;
+  case param_type::object:
+    if (!value.is_object()) return fmt::format("default {} is not an object", shown);
+    return std::nullopt;
   }
   return std::nullopt;
 }
 
 std::optional<std::string> param_problem(const param_spec& p) {
-  if (static_cast<std::uint32_t>(p.type) > static_cast<std::uint32_t>(param_type::array))
+  if (static_cast<std::uint32_t>(p.type) > static_cast<std::uint32_t>(param_type::object))
     return fmt::format("unknown type {}", static_cast<std::uint32_t>(p.type));
   if ((p.type == param_type::real || p.type == param_type::integer) && !(p.min <= p.max))
     return fmt::format("empty range {}", range_text(p.min, p.max));

@@ -1,0 +1,3 @@
+#include "python_signal.hpp"
+
+IMRL_PLUGIN(imrl::python_signal::descriptor())

@@ -1,0 +1,46 @@
+"""Signals that break the contract, for the tests: one raises at a given step, one returns NaN."""
+
+
+class RaisesAt:
+    def __init__(self, spec, seed, step, seed_index_to_fail=None):
+        self.step = step
+
+    def reward(self, t):
+        if t.step == self.step:
+            raise ValueError(f"deliberate failure at step {t.step}")
+        return 0.0
+
+    def reset(self):
+        pass
+
+
+class NaNAt:
+    def __init__(self, spec, seed, step):
+        self.step = step
+
+    def reward(self, t):
+        return float("nan") if t.step == self.step else 0.0
+
+    def reset(self):
+        pass
+
+
+class Probe:
+    """Records what a transition shows, and returns it through the reward, for the tests."""
+
+    def __init__(self, spec, seed, **args):
+        self.spec = spec
+        self.seed = seed
+        self.args = args
+        self.kept = None
+
+    def reward(self, t):
+        assert t.obs.flags.writeable is False and t.next_obs.dtype == "float64"
+        assert len(t.obs) == len(self.spec.features)
+        assert isinstance(t.events, tuple) and all(e in self.spec.events for e in t.events)
+        assert 0 <= t.next_state < self.spec.state_count and 0 <= t.action < self.spec.action_count
+        self.kept = t
+        return float(t.next_state) * self.args.get("scale", 1.0)
+
+    def reset(self):
+        pass
