@@ -17,7 +17,8 @@ top=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 cd "$top"
 
 packages=(cmake ninja-build g++ git pkg-config libboost-dev libeigen3-dev libfmt-dev nlohmann-json3-dev
-          libcli11-dev libgtest-dev python3 python3-matplotlib python3-numpy)
+          libcli11-dev libgtest-dev python3 python3-matplotlib python3-numpy python3-dev pybind11-dev
+          python3-pandas python3-pytest)
 [[ $job == sanitize ]] && packages+=(clang-14 libclang-rt-14-dev)
 missing=()
 for p in "${packages[@]}"; do
