@@ -107,7 +107,7 @@ class Run:
         file = self.path / name
         if not file.exists():
             return None
-        with open(file, encoding="utf-8") as f:
+        with builtins.open(file, encoding="utf-8") as f:
             return json.load(f)
 
     @functools.cached_property

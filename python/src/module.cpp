@@ -128,12 +128,13 @@ PYBIND11_MODULE(_imrl, m) {
   using namespace imrl;
   using namespace imrl::python;
   m.doc() = "The imrl runtime under the imrl package";
-  static py::exception<runtime::user_error> error(m, "Error");
+  // Never destroyed: its destructor would run after the interpreter is gone.
+  static const auto* error = new py::exception<runtime::user_error>(m, "Error");
   py::register_exception_translator([](std::exception_ptr p) {
     try {
       if (p) std::rethrow_exception(p);
     } catch (const runtime::user_error& e) {
-      PyErr_SetString(error.ptr(), e.what());
+      PyErr_SetString(error->ptr(), e.what());
     }
   });
 

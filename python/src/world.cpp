@@ -23,7 +23,7 @@ const environment_spec& world::spec() const { return live().spec(); }
 py::object world::observation_array(const observation& obs) const {
   py::array_t<double> array(static_cast<py::ssize_t>(obs.features.size()));
   if (!obs.features.empty()) std::memcpy(array.mutable_data(), obs.features.data(), obs.features.size_bytes());
-  return std::move(array);
+  return array;
 }
 
 py::object world::info(const observation& obs, event_set events) const {
@@ -37,7 +37,7 @@ py::object world::info(const observation& obs, event_set events) const {
   py::dict d;
   d[events_key_] = std::move(names);
   if (has_states_) d[state_key_] = py::int_(obs.state);
-  return std::move(d);
+  return d;
 }
 
 py::tuple world::reset(std::optional<std::uint64_t> seed) {

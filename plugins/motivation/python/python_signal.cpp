@@ -6,6 +6,7 @@
 
 #include <pybind11/eval.h>
 #include <pybind11/numpy.h>
+#include <pybind11/stl.h>
 
 #include <mutex>
 #include <stdexcept>
@@ -241,8 +242,10 @@ python_motivation::python_motivation(const signal_config& config, const motivati
       predictor_ = py::none();
       view->predictor = py::none();
     }
-    py::dict kwargs = py::module_::import("json").attr("loads")(config.args.dump());
-    instance_ = cls(spec_object(ctx.env), ctx.seed, **kwargs);
+    const py::object kwargs = py::module_::import("json").attr("loads")(config.args.dump());
+    const py::tuple positional = py::make_tuple(spec_object(ctx.env), ctx.seed);
+    instance_ = py::reinterpret_steal<py::object>(PyObject_Call(cls.ptr(), positional.ptr(), kwargs.ptr()));
+    if (!instance_) throw py::error_already_set();
     reward_ = instance_.attr("reward");
     reset_ = instance_.attr("reset");
     view_ = py::cast(std::move(view));
