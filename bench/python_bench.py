@@ -1,15 +1,17 @@
 #!/usr/bin/env python3
 """The Python benchmarks of docs/performance.md (protocol as imrl-bench's, README.md).
 
-  step    imrl.make(world) stepped from Python through Gymnasium's API (random actions from the
-          action space, drawn beforehand; reset at an episode's end): steps per second.
+  step    imrl.make(world) stepped from Python through Gymnasium's API (random actions drawn
+          beforehand; reset at an episode's end): steps per second of wall time and of the
+          process's CPU time.
   signal  the paper's experiment (manifests/playworld.json, evaluation off) with count novelty as the
           signal: the C++ plugin (imrl/count-novelty-v1), the same signal in Python through
           imrl/python-v1 (examples/python/count_novelty.py), a Python signal that returns 0 at once,
-          and no signal; one sweep per repetition (imrl run, --jobs 1, the variants' runs
-          interleaved seed by seed), each run's own time from runs.csv: steps per second per run,
-          and the cost per step of the Python call (zero - none) and of the Python signal
-          (Python - C++), each the median over repetitions of the per-repetition differences.
+          and no signal; each repetition runs one sweep per signal (imrl run, --jobs 1), in a
+          rotating order: steps per second per run (wall time, from runs.csv), steps per second
+          of the sweep's CPU time (the child's rusage), and the CPU cost per step of the Python
+          call (returns 0 - no signal) and of the Python signal (Python - C++), each the median
+          over repetitions of the per-repetition differences.
 
 Run with Debian's python3 and PYTHONPATH=<build>/python:
   PYTHONPATH=build/python /usr/bin/python3 bench/python_bench.py [--smoke] [--repetitions N]
@@ -20,6 +22,7 @@ import json
 import os
 import pathlib
 import platform
+import resource
 import shutil
 import statistics
 import sys
@@ -62,58 +65,81 @@ def bench_step(world, steps, repetitions, warmups):
     env = imrl.make(world)
     env.action_space.seed(1)
     actions = [int(a) for a in np.random.default_rng(1).integers(env.action_space.n, size=steps)]
-    rates = []
+    rates, cpu_rates = [], []
     for repetition in range(warmups + repetitions):
         env.reset(seed=1)
         step, reset = env.step, env.reset
-        start = time.perf_counter()
+        start, cpu_start = time.perf_counter(), time.process_time()
         for a in actions:
             _, _, terminated, truncated, _ = step(a)
             if terminated or truncated:
                 reset()
-        elapsed = time.perf_counter() - start
+        elapsed, cpu = time.perf_counter() - start, time.process_time() - cpu_start
         if repetition >= warmups:
             rates.append(steps / elapsed)
-    line(f"step: {world} from Python", rates, "steps/s")
-    return rates
+            cpu_rates.append(steps / cpu)
+    line(f"step: {world} from Python, wall time", rates, "steps/s")
+    # On a shared machine the process waits for a core: its own CPU time is what the step costs.
+    line(f"step: {world} from Python, CPU time", cpu_rates, "steps/s")
 
 
-def bench_signal(steps, seeds, repetitions, warmups, jobs):
+def child_cpu_seconds():
+    usage = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return usage.ru_utime + usage.ru_stime
+
+
+def bench_signal(steps, seeds, repetitions, warmups):
     with open(SOURCE / "manifests" / "playworld.json") as f:
-        manifest = json.load(f)
+        base = json.load(f)
+    base.pop("description", None)
     work = pathlib.Path(tempfile.mkdtemp(prefix="imrl-python-bench-"))
     (work / "zero.py").write_text(ZERO_SIGNAL)
     count = {"beta": 0.1, "over": "state", "scope": "transitions"}
-    manifest.update(
-        name="python-signal-bench", steps=steps, seeds={"count": seeds, "root": 2005},
-        evaluation={"enabled": False}, output=str(work / "runs"),
-        motivation=[{"plugin": "imrl/count-novelty-v1", "params": count}],
-        variants={
-            "python": {"motivation": [{"plugin": "imrl/python-v1", "params": {
-                "module": str(SOURCE / "examples" / "python" / "count_novelty.py"), "class": "CountNovelty",
-                "args": count}}]},
-            "python-zero": {"motivation": [{"plugin": "imrl/python-v1", "params": {
-                "module": str(work / "zero.py"), "class": "Zero"}}]},
-            "none": {"motivation": []},
-        })
-    manifest.pop("description", None)
-    per_variant = {}
+    signals = {
+        "C++ count novelty": [{"plugin": "imrl/count-novelty-v1", "params": count}],
+        "Python count novelty": [{"plugin": "imrl/python-v1", "params": {
+            "module": str(SOURCE / "examples" / "python" / "count_novelty.py"), "class": "CountNovelty",
+            "args": count}}],
+        "Python, returns 0": [{"plugin": "imrl/python-v1", "params": {"module": str(work / "zero.py"),
+                                                                      "class": "Zero"}}],
+        "no signal": [],
+    }
+    names = list(signals)
+    # (signal, steps, seeds): the sweeps of one repetition; one-step sweeps measure what starting
+    # the interpreter costs (once per process), which the per-step costs leave out.
+    sweeps = [(name, steps, seeds) for name in names] + [(name, 1, 1) for name in ("Python, returns 0", "no signal")]
+    rate = {sweep: [] for sweep in sweeps}
+    cpu = {sweep: [] for sweep in sweeps}
     for repetition in range(warmups + repetitions):
-        run = imrl.run(manifest, out=work / "runs", jobs=jobs, plot=False, force=True, quiet=True)
-        if not run.ok:
-            sys.exit(f"python_bench: a run failed: {run.runs[run.runs.status != 'ok'].to_string()}")
-        if repetition < warmups:
-            continue
-        seconds = run.runs.groupby("variant", observed=True)["seconds"].median()
-        for variant, s in seconds.items():
-            per_variant.setdefault(variant, []).append(s)
-    for variant in ("base", "python", "python-zero", "none"):
-        label = {"base": "C++ count novelty", "python": "Python count novelty", "python-zero": "Python, returns 0",
-                 "none": "no signal"}[variant]
-        line(f"signal: playworld + options, {label}", [steps / s for s in per_variant[variant]], "steps/s per run")
-    us = lambda a, b: [(x - y) / steps * 1e6 for x, y in zip(per_variant[a], per_variant[b])]
-    line("signal: the Python call (returns 0) per step, vs no signal", us("python-zero", "none"), "us")
-    line("signal: Python count novelty per step, vs C++", us("python", "base"), "us")
+        # The sweeps in a rotating order, so that a change of load spreads over all of them.
+        shift = repetition % len(sweeps)
+        for sweep in sweeps[shift:] + sweeps[:shift]:
+            name, length, count = sweep
+            manifest = dict(base, name="python-signal-bench", steps=length, seeds={"count": count, "root": 2005},
+                            evaluation={"enabled": False}, motivation=signals[name])
+            before = child_cpu_seconds()
+            run = imrl.run(manifest, out=work / "runs", jobs=1, plot=False, force=True, quiet=True)
+            used = child_cpu_seconds() - before
+            if not run.ok:
+                sys.exit(f"python_bench: a run failed: {run.runs[run.runs.status != 'ok'].to_string()}")
+            if repetition >= warmups:
+                # The median run is not the first of its process, which starts the interpreter.
+                rate[sweep].append(length / max(run.runs["seconds"].median(), 1e-3))
+                cpu[sweep].append(used)
+    start = [x - y for x, y in zip(cpu[("Python, returns 0", 1, 1)], cpu[("no signal", 1, 1)])]
+    rate = {name: rate[(name, steps, seeds)] for name in names}
+    cpu = {name: cpu[(name, steps, seeds)] for name in names}
+    for name in names:
+        line(f"signal: playworld + options, {name}", rate[name], "steps/s per run (wall)")
+    for name in names:
+        line(f"signal: playworld + options, {name}", [seeds * steps / c for c in cpu[name]],
+             "steps/s (CPU, whole sweep)")
+    line("signal: starting Python in a process (once per process)", [x * 1e3 for x in start], "ms (CPU)")
+    per_step = lambda a, b: [(x - y - z) / (seeds * steps) * 1e6 for x, y, z in zip(cpu[a], cpu[b], start)]
+    line("signal: the Python call (returns 0) per step, vs no signal", per_step("Python, returns 0", "no signal"),
+         "us (CPU)")
+    line("signal: Python count novelty per step, vs C++", per_step("Python count novelty", "C++ count novelty"),
+         "us (CPU)")
     shutil.rmtree(work)
 
 
@@ -129,12 +155,12 @@ def main():
     if args.smoke:
         repetitions, warmups, steps, run_steps, seeds = 1, 0, 10000, 500, 1
     else:
-        repetitions, warmups, steps, run_steps, seeds = args.repetitions, args.warmups, 2_000_000, 25000, 3
+        repetitions, warmups, steps, run_steps, seeds = args.repetitions, args.warmups, 2_000_000, 100_000, 3
     if "step" in groups:
         for world in ("imrl/playworld-v1", "imrl/gridworld-v1"):
             bench_step(world, steps, repetitions, warmups)
     if "signal" in groups:
-        bench_signal(run_steps, seeds, repetitions, warmups, jobs=1)
+        bench_signal(run_steps, seeds, repetitions, warmups)
 
 
 if __name__ == "__main__":

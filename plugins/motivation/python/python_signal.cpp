@@ -197,9 +197,11 @@ py::module_& helper() { return *helper_module; }
 
 /// The Python error being handled, as one line: the exception and where it was raised.
 std::string describe(const py::error_already_set& e) {
+  // An error raised by C code (a call's arguments refused) has no traceback.
+  const auto or_none = [](const py::object& o) -> py::object { return o ? o : py::none(); };
   try {
-    return helper().attr("describe")(e.type(), e.value(), e.trace()).cast<std::string>();
-  } catch (const py::error_already_set&) {
+    return helper().attr("describe")(or_none(e.type()), or_none(e.value()), or_none(e.trace())).cast<std::string>();
+  } catch (const std::exception&) {
     return e.what();
   }
 }
