@@ -425,6 +425,7 @@ TEST(Descriptor, ChecksEachDefaultAgainstItsOwnSchema) {
   EXPECT_EQ(problem_with_param({"a", param_type::string, "\"fancy\"", -unbounded, unbounded, "plain|noisy"}),
             "parameter 'a': default \"fancy\" is not one of plain|noisy");
   EXPECT_EQ(problem_with_param({"a", param_type::array, "{}"}), "parameter 'a': default {} is not an array");
+  EXPECT_EQ(problem_with_param({"a", param_type::object, "[]"}), "parameter 'a': default [] is not an object");
 }
 
 TEST(Descriptor, AcceptsDefaultsOnTheEdgeOfTheirSchema) {
@@ -439,6 +440,7 @@ TEST(Descriptor, AcceptsDefaultsOnTheEdgeOfTheirSchema) {
             std::nullopt);
   EXPECT_EQ(problem_with_param({"a", param_type::string, "\"anything\""}), std::nullopt);
   EXPECT_EQ(problem_with_param({"a", param_type::array, "[1, 2]"}), std::nullopt);
+  EXPECT_EQ(problem_with_param({"a", param_type::object, "{\"scale\": 1}"}), std::nullopt);
   EXPECT_EQ(problem_with_param({"a", param_type::boolean, "false"}), std::nullopt);
 }
 

@@ -51,6 +51,10 @@ const std::array<param_spec, 1> count_params{{
 const std::array<param_spec, 1> novelty_params{{
     {.name = "tau", .type = param_type::real, .default_json = "1", .min = 0},
 }};
+const std::array<param_spec, 2> scripted_params{{
+    {.name = "module", .type = param_type::string, .default_json = "\"\"", .unit = "path"},
+    {.name = "args", .type = param_type::object, .default_json = "{}"},
+}};
 const std::array<const char*, 2> options_provides{imrl::predictor_capability, imrl::skill_policy_capability};
 const std::array<const char*, 1> novelty_needs{imrl::predictor_capability};
 const std::array<const char*, 1> map_capability{"test.map"};
@@ -81,6 +85,7 @@ const std::vector<plugin_descriptor>& fake_plugins() {
     novelty.needs = novelty_needs;
     all.push_back(novelty);
     all.push_back(make_descriptor(plugin_kind::motivation, "test/none-v1", {}));
+    all.push_back(make_descriptor(plugin_kind::motivation, "test/scripted-v1", scripted_params));
     auto mapped = make_descriptor(plugin_kind::environment, "test/mapped-grid-v1", {});
     mapped.provides = map_capability;
     all.push_back(mapped);
@@ -814,3 +819,37 @@ TEST(ManifestDidYouMean, SuggestsCloseWordsOnly) {
 }
 
 } // namespace
+
+// --- object parameters and paths beside the manifest ----------------------------------------------
+
+std::string with_scripted_signal(std::string_view params) {
+  return edit(valid_manifest, R"({"plugin": "test/count-v1", "params": {"beta": 0.5}, "weight": 2})",
+              R"({"plugin": "test/scripted-v1", "params": )" + std::string(params) + "}");
+}
+
+TEST(ManifestResolve, AnObjectParameterTakesAnObjectAndDefaultsToItsDefault) {
+  const auto m = resolve_text(with_scripted_signal(R"({"args": {"scale": 0.25, "names": ["a"]}})"));
+  EXPECT_EQ(m.variants.front().motivation.front().params["args"], json::parse(R"({"scale": 0.25, "names": ["a"]})"));
+  EXPECT_EQ(resolve_text(with_scripted_signal("{}")).variants.front().motivation.front().params["args"], json::object());
+  EXPECT_EQ(error_of(with_scripted_signal(R"({"args": [1]})")),
+            "[imrl.manifest.type] manifest.json:5: /motivation/0/params/args: expected an object, found an array");
+}
+
+TEST(ManifestResolve, APathParameterNamingAFileBesideTheManifestBecomesAbsolute) {
+  fs::create_directories(manifest_dir / "signals");
+  { std::ofstream(manifest_dir / "signals" / "mine.py") << "class Mine: pass\n"; }
+  const auto module_of = [](std::string_view value) {
+    return resolve_text(with_scripted_signal(R"({"module": ")" + std::string(value) + R"("})"))
+        .variants.front()
+        .motivation.front()
+        .params["module"]
+        .get<std::string>();
+  };
+  EXPECT_EQ(module_of("signals/mine.py"), (manifest_dir / "signals" / "mine.py").string());
+  EXPECT_EQ(module_of("./signals/../signals/mine.py"), (manifest_dir / "signals" / "mine.py").string());
+  // What is not a file beside the manifest (a module name, a file elsewhere) passes as written.
+  EXPECT_EQ(module_of("my_package.signals"), "my_package.signals");
+  EXPECT_EQ(module_of("/nowhere/mine.py"), "/nowhere/mine.py");
+  EXPECT_EQ(module_of(""), "");
+  fs::remove_all(manifest_dir / "signals");
+}
