@@ -179,7 +179,7 @@ void refuse_a_used_directory(const runtime::manifest& m, const run_options& o) {
 }
 
 /// Signals written in Python share one interpreter per process, and its GIL runs one thread's
-/// Python at a time: a threaded sweep of them gains nothing from --jobs, an isolated one does.
+/// Python at a time: in a threaded sweep their calls take turns, in an isolated one they do not.
 void suggest_isolate_for_python_signals(const runtime::manifest& m, const run_options& o) {
   constexpr std::string_view python_signal = "imrl/python-v1";
   const unsigned jobs = o.jobs != 0 ? o.jobs : std::thread::hardware_concurrency();
@@ -190,10 +190,10 @@ void suggest_isolate_for_python_signals(const runtime::manifest& m, const run_op
   });
   if (uses_python)
     fmt::print(stderr,
-               "imrl: note: {} signals run in this process's one Python interpreter, whose GIL runs one thread at a "
-               "time, so --jobs {} threads add no speed; --isolate runs each run in a process (and interpreter) of its "
-               "own, {} at a time\n",
-               python_signal, jobs, jobs);
+               "imrl: note: {} signals share this process's one Python interpreter, whose GIL runs one thread's "
+               "Python at a time: their calls take turns whatever --jobs is; --isolate runs each run in a process "
+               "(and interpreter) of its own, {} at a time\n",
+               python_signal, jobs);
 }
 
 int run(const run_options& o, const std::string& command_line) {

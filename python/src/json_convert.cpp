@@ -8,24 +8,33 @@ namespace imrl::python {
 
 py::object to_python(const nlohmann::json& value) {
   switch (value.type()) {
-  case nlohmann::json::value_t::null: return py::none();
-  case nlohmann::json::value_t::boolean: return py::bool_(value.get<bool>());
-  case nlohmann::json::value_t::number_integer: return py::int_(value.get<std::int64_t>());
-  case nlohmann::json::value_t::number_unsigned: return py::int_(value.get<std::uint64_t>());
-  case nlohmann::json::value_t::number_float: return py::float_(value.get<double>());
-  case nlohmann::json::value_t::string: return py::str(value.get_ref<const std::string&>());
+  case nlohmann::json::value_t::null:
+    return py::none();
+  case nlohmann::json::value_t::boolean:
+    return py::bool_(value.get<bool>());
+  case nlohmann::json::value_t::number_integer:
+    return py::int_(value.get<std::int64_t>());
+  case nlohmann::json::value_t::number_unsigned:
+    return py::int_(value.get<std::uint64_t>());
+  case nlohmann::json::value_t::number_float:
+    return py::float_(value.get<double>());
+  case nlohmann::json::value_t::string:
+    return py::str(value.get_ref<const std::string&>());
   case nlohmann::json::value_t::array: {
     py::list list;
-    for (const auto& item : value) list.append(to_python(item));
+    for (const auto& item : value)
+      list.append(to_python(item));
     return list;
   }
   case nlohmann::json::value_t::object: {
     py::dict dict;
-    for (const auto& [key, item] : value.items()) dict[py::str(key)] = to_python(item);
+    for (const auto& [key, item] : value.items())
+      dict[py::str(key)] = to_python(item);
     return dict;
   }
   case nlohmann::json::value_t::binary:
-  case nlohmann::json::value_t::discarded: break;
+  case nlohmann::json::value_t::discarded:
+    break;
   }
   return py::none();
 }
@@ -42,7 +51,8 @@ nlohmann::json to_json(py::handle value, std::string_view where) {
   if (py::isinstance<py::list>(value) || py::isinstance<py::tuple>(value)) {
     auto array = nlohmann::json::array();
     std::size_t i = 0;
-    for (py::handle item : value) array.push_back(to_json(item, std::string(where) + "[" + std::to_string(i++) + "]"));
+    for (py::handle item : value)
+      array.push_back(to_json(item, std::string(where) + "[" + std::to_string(i++) + "]"));
     return array;
   }
   if (py::isinstance<py::dict>(value)) {

@@ -24,29 +24,40 @@ namespace {
 
 std::string_view type_name(param_type type) {
   switch (type) {
-  case param_type::real: return "real";
-  case param_type::integer: return "integer";
-  case param_type::boolean: return "boolean";
-  case param_type::string: return "string";
-  case param_type::array: return "array";
-  case param_type::object: return "object";
+  case param_type::real:
+    return "real";
+  case param_type::integer:
+    return "integer";
+  case param_type::boolean:
+    return "boolean";
+  case param_type::string:
+    return "string";
+  case param_type::array:
+    return "array";
+  case param_type::object:
+    return "object";
   }
   return "unknown";
 }
 
 std::string_view kind_name(plugin_kind kind) {
   switch (kind) {
-  case plugin_kind::environment: return "environment";
-  case plugin_kind::learner: return "learner";
-  case plugin_kind::motivation: return "motivation";
-  case plugin_kind::representation: return "representation";
+  case plugin_kind::environment:
+    return "environment";
+  case plugin_kind::learner:
+    return "learner";
+  case plugin_kind::motivation:
+    return "motivation";
+  case plugin_kind::representation:
+    return "representation";
   }
   return "unknown";
 }
 
 py::list strings(std::span<const char* const> items) {
   py::list list;
-  for (const char* item : items) list.append(py::str(item));
+  for (const char* item : items)
+    list.append(py::str(item));
   return list;
 }
 
@@ -99,16 +110,17 @@ public:
     const plugin_descriptor& d = plugin->descriptor();
     const nlohmann::json params = to_json(given, "params");
     std::vector<std::string> names;
-    for (const param_spec& p : d.params) names.emplace_back(p.name);
+    for (const param_spec& p : d.params)
+      names.emplace_back(p.name);
     for (const auto& [key, value] : params.items()) {
       if (std::find(names.begin(), names.end(), key) != names.end()) continue;
       const auto close = registry::closest_match(key, names);
-      throw runtime::user_error(
-          "python.unknown_param",
-          fmt::format("{} has no parameter '{}'; {}", id, key,
-                      close ? fmt::format("did you mean '{}'?", *close)
-                            : names.empty() ? std::string("it takes none")
-                                            : fmt::format("its parameters are {}", fmt::join(names, ", "))));
+      throw runtime::user_error("python.unknown_param",
+                                fmt::format("{} has no parameter '{}'; {}", id, key,
+                                            close ? fmt::format("did you mean '{}'?", *close)
+                                            : names.empty()
+                                                ? std::string("it takes none")
+                                                : fmt::format("its parameters are {}", fmt::join(names, ", "))));
     }
     nlohmann::json complete = nlohmann::json::object();
     for (const param_spec& p : d.params)

@@ -9,7 +9,8 @@ namespace imrl::python {
 
 world::world(std::shared_ptr<environment> env, std::string id) : env_(std::move(env)), id_(std::move(id)) {
   const environment_spec& s = env_->spec();
-  for (const std::string& name : s.events) event_names_.emplace_back(name);
+  for (const std::string& name : s.events)
+    event_names_.emplace_back(name);
   has_states_ = s.state_count > 0;
 }
 
@@ -31,7 +32,8 @@ py::object world::info(const observation& obs, event_set events) const {
   py::ssize_t i = 0;
   events.for_each([&](event_id e) {
     if (static_cast<std::size_t>(e) >= event_names_.size())
-      throw std::runtime_error(id_ + ": step() reported event " + std::to_string(e) + ", which its spec does not declare");
+      throw std::runtime_error(id_ + ": step() reported event " + std::to_string(e) +
+                               ", which its spec does not declare");
     PyList_SET_ITEM(names.ptr(), i++, event_names_[static_cast<std::size_t>(e)].inc_ref().ptr());
   });
   py::dict d;
@@ -54,11 +56,10 @@ py::tuple world::reset(std::optional<std::uint64_t> seed) {
 py::tuple world::step(action_id action) {
   environment& e = live();
   if (phase_ != phase::running) {
-    throw std::runtime_error(
-        id_ + (phase_ == phase::before_reset ? ": step() before reset(); call reset() first"
-                                             : phase_ == phase::terminated
-                                                 ? ": step() after the episode terminated; call reset() first"
-                                                 : ": step() after the episode was truncated; call reset() first"));
+    throw std::runtime_error(id_ + (phase_ == phase::before_reset ? ": step() before reset(); call reset() first"
+                                    : phase_ == phase::terminated
+                                        ? ": step() after the episode terminated; call reset() first"
+                                        : ": step() after the episode was truncated; call reset() first"));
   }
   const step_result r = e.step(action);
   if (r.terminated) {

@@ -830,7 +830,8 @@ std::string with_scripted_signal(std::string_view params) {
 TEST(ManifestResolve, AnObjectParameterTakesAnObjectAndDefaultsToItsDefault) {
   const auto m = resolve_text(with_scripted_signal(R"({"args": {"scale": 0.25, "names": ["a"]}})"));
   EXPECT_EQ(m.variants.front().motivation.front().params["args"], json::parse(R"({"scale": 0.25, "names": ["a"]})"));
-  EXPECT_EQ(resolve_text(with_scripted_signal("{}")).variants.front().motivation.front().params["args"], json::object());
+  EXPECT_EQ(resolve_text(with_scripted_signal("{}")).variants.front().motivation.front().params["args"],
+            json::object());
   EXPECT_EQ(error_of(with_scripted_signal(R"({"args": [1]})")),
             "[imrl.manifest.type] manifest.json:5: /motivation/0/params/args: expected an object, found an array");
 }

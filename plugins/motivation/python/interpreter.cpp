@@ -41,8 +41,8 @@ void start_once() {
   if (PyStatus_Exception(status) == 0) status = Py_InitializeFromConfig(&config);
   PyConfig_Clear(&config);
   if (PyStatus_Exception(status) != 0)
-    throw std::runtime_error(std::string("Python (") + IMRL_PYTHON_EXECUTABLE + ") did not start: " +
-                             (status.err_msg != nullptr ? status.err_msg : "no reason given"));
+    throw std::runtime_error(std::string("Python (") + IMRL_PYTHON_EXECUTABLE +
+                             ") did not start: " + (status.err_msg != nullptr ? status.err_msg : "no reason given"));
   // Other threads take the GIL as they need it.
   PyEval_SaveThread();
 }

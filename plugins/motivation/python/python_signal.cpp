@@ -149,8 +149,7 @@ void make_helper() {
                                })
         .def_property_readonly("next_obs",
                                [features](const py::object& self) {
-                                 return features(self,
-                                                 self.cast<const transition_view&>().current().next_obs.features);
+                                 return features(self, self.cast<const transition_view&>().current().next_obs.features);
                                })
         .def_property_readonly("state", [](const transition_view& v) { return v.current().obs.state; })
         .def_property_readonly("next_state", [](const transition_view& v) { return v.current().next_obs.state; })
@@ -208,9 +207,10 @@ std::string describe(const py::error_already_set& e) {
 
 py::object spec_object(const environment_spec& env) {
   py::list features;
-  for (const feature_spec& f : env.features) features.append(py::make_tuple(f.name, f.low, f.high));
-  return helper().attr("make_spec")(env.state_count, env.action_count, py::cast(env.action_names),
-                                    py::cast(env.events), features, env.sparse_features);
+  for (const feature_spec& f : env.features)
+    features.append(py::make_tuple(f.name, f.low, f.high));
+  return helper().attr("make_spec")(env.state_count, env.action_count, py::cast(env.action_names), py::cast(env.events),
+                                    features, env.sparse_features);
 }
 
 } // namespace
@@ -235,7 +235,8 @@ python_motivation::python_motivation(const signal_config& config, const motivati
     const py::object cls = helper().attr("load_class")(config.module, config.class_name);
     auto view = std::make_unique<transition_view>();
     view->spec = &ctx.env;
-    for (const std::string& name : ctx.env.events) view->event_names.emplace_back(name);
+    for (const std::string& name : ctx.env.events)
+      view->event_names.emplace_back(name);
     if (ctx.learner_predictor != nullptr) {
       predictor_ = py::cast(predictor_view{ctx.learner_predictor, &ctx.env});
       predictor_state_ = &predictor_.cast<predictor_view&>();
@@ -301,8 +302,7 @@ const plugin_descriptor& descriptor() {
                 "interpreter";
     p.params = schema;
     p.reads = observation_parts::state_ids | observation_parts::dense_features;
-    p.make_motivation = [](const nlohmann::json& params,
-                           const motivation_context& ctx) -> std::unique_ptr<motivation> {
+    p.make_motivation = [](const nlohmann::json& params, const motivation_context& ctx) -> std::unique_ptr<motivation> {
       return std::make_unique<python_motivation>(config_from_json(params), ctx);
     };
     return p;

@@ -12,9 +12,9 @@ namespace imrl::python_signal {
 
 /// The parameters: where the class is, its name, and the keyword arguments it is constructed with.
 struct signal_config {
-  std::string module;    ///< a .py file (absolute, or relative to the working folder) or a module name
+  std::string module; ///< a .py file (absolute, or relative to the working folder) or a module name
   std::string class_name;
-  nlohmann::json args;   ///< an object
+  nlohmann::json args; ///< an object
 };
 
 /// Reads a complete params object; throws std::invalid_argument for an empty module or class, or

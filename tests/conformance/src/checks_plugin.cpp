@@ -441,12 +441,13 @@ child_outcome params_rejected(check_context& ctx) {
     }
   }
   if (problems.empty()) return pass();
-  return fail("a value the schema cannot hold (wrong type, out of range, not a choice) is refused by the host with "
-              "an error naming the parameter, and an array or object the plugin cannot use is refused by its factory "
-              "with std::invalid_argument",
-              first_few(problems, 6),
-              "array and object parameters are left to the plugin: read them with checks and throw std::invalid_argument "
-              "with a sentence naming the parameter, rather than letting nlohmann::json's own exceptions out");
+  return fail(
+      "a value the schema cannot hold (wrong type, out of range, not a choice) is refused by the host with "
+      "an error naming the parameter, and an array or object the plugin cannot use is refused by its factory "
+      "with std::invalid_argument",
+      first_few(problems, 6),
+      "array and object parameters are left to the plugin: read them with checks and throw std::invalid_argument "
+      "with a sentence naming the parameter, rather than letting nlohmann::json's own exceptions out");
 }
 
 child_outcome params_bounds(check_context& ctx) {

@@ -206,7 +206,8 @@ json manifest_checker::checked_value(const param_spec& spec, const json& value, 
     if (std::string_view(spec.unit) == "path" && !text.empty() && std::filesystem::path(text).is_relative()) {
       const std::filesystem::path beside = source_->base_dir / text;
       std::error_code error;
-      if (std::filesystem::exists(beside, error)) return json(std::filesystem::absolute(beside).lexically_normal().string());
+      if (std::filesystem::exists(beside, error))
+        return json(std::filesystem::absolute(beside).lexically_normal().string());
     }
     return value;
   }
