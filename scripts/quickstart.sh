@@ -20,7 +20,7 @@ cd "$top"
 
 packages=(cmake ninja-build g++ git pkg-config libboost-dev libeigen3-dev libfmt-dev nlohmann-json3-dev
           libcli11-dev zlib1g-dev python3 python3-matplotlib python3-numpy python3-pandas python3-scipy)
-[[ $job != paper ]] && packages+=(libgtest-dev)
+[[ $job != paper ]] && packages+=(libgtest-dev python3-dev pybind11-dev python3-pytest)
 # The cluster tests start a single-node Slurm of their own (tests/cluster/slurm.sh).
 [[ $job == test || $job == sanitize ]] && packages+=(slurmctld slurmd slurm-client munge)
 [[ $job == sanitize ]] && packages+=(clang-14 libclang-rt-14-dev)

@@ -197,6 +197,24 @@ runtime::run_store open_store(const runtime::manifest& m, const run_options& o, 
                   : runtime::run_store::create(m.output, m, command_line, now);
 }
 
+/// Signals written in Python share one interpreter per process, and its GIL runs one thread's
+/// Python at a time: in a threaded sweep their calls take turns, in an isolated one they do not.
+void suggest_isolate_for_python_signals(const runtime::manifest& m, const run_options& o) {
+  constexpr std::string_view python_signal = "imrl/python-v1";
+  const unsigned jobs = o.jobs != 0 ? o.jobs : std::thread::hardware_concurrency();
+  if (o.isolate || jobs <= 1 || m.variants.size() * m.seeds.size() <= 1) return;
+  const bool uses_python = std::any_of(m.variants.begin(), m.variants.end(), [&](const runtime::experiment& e) {
+    return std::any_of(e.motivation.begin(), e.motivation.end(),
+                       [&](const runtime::component& c) { return c.plugin == python_signal; });
+  });
+  if (uses_python)
+    fmt::print(stderr,
+               "imrl: note: {} signals share this process's one Python interpreter, whose GIL runs one thread's "
+               "Python at a time: their calls take turns whatever --jobs is; --isolate runs each run in a process "
+               "(and interpreter) of its own, {} at a time\n",
+               python_signal, jobs);
+}
+
 int run(const run_options& o, const std::string& command_line) {
   // A bad --shard is found before anything is loaded.
   const runtime::shard part = o.shard.empty()
@@ -204,6 +222,7 @@ int run(const run_options& o, const std::string& command_line) {
                                   : runtime::parse_shard(o.shard, [](const char* name) { return std::getenv(name); });
   registry::registry reg = make_registry();
   const runtime::manifest m = load_manifest(o.manifest, reg);
+  suggest_isolate_for_python_signals(m, o);
   const std::string now = runtime::utc_timestamp();
   const runtime::run_store store = open_store(m, o, part, command_line, now);
 
