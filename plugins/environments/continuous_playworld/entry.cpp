@@ -1,0 +1,3 @@
+#include "continuous_playworld.hpp"
+
+IMRL_PLUGIN(imrl::continuous_playworld::descriptor())
