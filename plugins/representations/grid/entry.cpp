@@ -1,0 +1,3 @@
+#include "grid.hpp"
+
+IMRL_PLUGIN(imrl::grid::descriptor())
