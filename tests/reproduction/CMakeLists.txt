@@ -14,3 +14,9 @@ foreach(name noisy-tv playroom)
                    ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/${name} ${name})
   set_tests_properties(reproduction.${name} PROPERTIES ENVIRONMENT "IMRL_PLUGIN_PATH=" TIMEOUT 600)
 endforeach()
+
+# The claim docs/layered.md makes for the paper's agent over imrl/grid-v1 on the continuous playworld.
+add_test(NAME reproduction.continuous_playworld
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/run_layered.sh $<TARGET_FILE:imrl> ${IMRL_SYSTEM_PYTHON}
+                 ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/continuous-playworld)
+set_tests_properties(reproduction.continuous_playworld PROPERTIES ENVIRONMENT "IMRL_PLUGIN_PATH=" TIMEOUT 300)
