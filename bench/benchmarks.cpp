@@ -1,5 +1,6 @@
 #include "benchmarks.hpp"
 
+#include "continuous.hpp"
 #include "event_grid.hpp"
 
 #include <imrl/random.hpp>
@@ -283,6 +284,8 @@ const std::vector<group>& groups() {
       {"sweep", "100 seeds of the paper's experiment with the imrl command, --jobs 1 and 2", sweep},
       {"rooms", "cost per agent step as the playworld's rooms grow from 5x5 to 50x50", room_scaling},
       {"events", "cost per agent step as the number of salient events (options) grows", event_scaling},
+      {"continuous", "the continuous playworld alone, grid-v1's encodings, the paper's agent over grid-v1",
+       continuous_rates},
   };
   return all;
 }
