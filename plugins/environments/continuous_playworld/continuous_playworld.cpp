@@ -181,27 +181,37 @@ environment_spec make_spec(const world_config& c) {
   return spec;
 }
 
-} // namespace
-
-double bearing_angle(double y, double x) noexcept {
-  // atan(z) = z P(z^2) on [0, 1], least squares on Chebyshev nodes; the octants by symmetry.
+inline double fast_atan2(double y, double x) noexcept {
+  // atan(z) = z P(z^2) on [0, 1], least squares on Chebyshev nodes, evaluated by Estrin's scheme
+  // (shorter dependency chains than Horner's); the octants by symmetry, with selects rather than
+  // branches, which a random walk would mispredict.
   constexpr std::array<double, 10> p{
       0.999999984127399,    -0.33333194735781835, 0.19996625981588545,  -0.1424841805597529,  0.10882235116848134,
       -0.08222721955038795, 0.05514464695847718,  -0.02858181172668888, 0.009606519311605041, -0.001516439659321786};
   const double ax = std::abs(x);
   const double ay = std::abs(y);
-  if (ax == 0.0 && ay == 0.0) return 0.0;
-  const bool steep = ay > ax;
-  const double z = steep ? ax / ay : ay / ax;
-  const double z2 = z * z;
-  double poly = p[9];
-  for (std::size_t i = 9; i-- > 0;)
-    poly = poly * z2 + p[i];
+  const double high = std::max(ax, ay);
+  const double low = std::min(ax, ay);
+  const double z = high > 0 ? low / high : 0.0;
+  const double w = z * z;
+  const double w2 = w * w;
+  const double w4 = w2 * w2;
+  const double w8 = w4 * w4;
+  const double q01 = p[0] + p[1] * w;
+  const double q23 = p[2] + p[3] * w;
+  const double q45 = p[4] + p[5] * w;
+  const double q67 = p[6] + p[7] * w;
+  const double q89 = p[8] + p[9] * w;
+  const double poly = (q01 + q23 * w2) + (q45 + q67 * w2) * w4 + q89 * w8;
   double a = z * poly;
-  if (steep) a = pi / 2 - a;
-  if (x < 0) a = pi - a;
-  return y < 0 ? -a : a;
+  a = ay > ax ? pi / 2 - a : a;
+  a = x < 0 ? pi - a : a;
+  return std::copysign(a, y);
 }
+
+} // namespace
+
+double bearing_angle(double y, double x) noexcept { return fast_atan2(y, x); }
 
 world_config config_from_json(const nlohmann::json& params) {
   const param_reader read("continuous-playworld", schema, params);
@@ -417,16 +427,17 @@ void continuous_playworld::update_features() noexcept {
   f[feature_door] = door_open_ ? 1.0 : 0.0;
   const region r = region_of(p);
   const std::uint8_t seen = visible_objects(r);
+  // Every object's distance and bearing, kept where it is visible: four independent computations
+  // without a branch overlap, where a branch on visibility would be mispredicted.
   for (std::uint8_t o = 0; o < object_count; ++o) {
-    double* g = f + feature_visible(static_cast<object>(o));
-    if (((seen >> o) & 1U) == 0) {
-      g[0] = g[1] = g[2] = 0.0;
-      continue;
-    }
     const vec2 d{object_at_[o].x - p.x, object_at_[o].y - p.y};
-    g[0] = 1.0;
-    g[1] = std::sqrt(d.x * d.x + d.y * d.y);
-    g[2] = bearing_angle(h.x * d.y - h.y * d.x, h.x * d.x + h.y * d.y);
+    const double distance = std::sqrt(d.x * d.x + d.y * d.y);
+    const double bearing = fast_atan2(h.x * d.y - h.y * d.x, h.x * d.x + h.y * d.y);
+    const bool visible = ((seen >> o) & 1U) != 0;
+    double* g = f + feature_visible(static_cast<object>(o));
+    g[0] = visible ? 1.0 : 0.0;
+    g[1] = visible ? distance : 0.0;
+    g[2] = visible ? bearing : 0.0;
   }
   if (!config_.tv) return;
   const bool faces_tv =
