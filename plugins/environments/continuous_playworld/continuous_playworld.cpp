@@ -146,6 +146,13 @@ vec2 inward_normal(wall w) {
   return {-1.0, 0.0};
 }
 
+// The heading is renormalised after every turn, so that the series' errors never accumulate and no
+// component can leave [-1, 1] (v.x / |v| <= 1 holds in IEEE arithmetic too).
+vec2 unit(vec2 v) {
+  const double norm = std::sqrt(v.x * v.x + v.y * v.y);
+  return {v.x / norm, v.y / norm};
+}
+
 // cos and sin of |a| <= 0.5 from their Taylor series to degree 8 and 9: errors below 1e-7 and
 // 5e-9, on an angle that is itself uniform noise.
 double small_cos(double a) {
@@ -390,9 +397,7 @@ void continuous_playworld::rotate(double sign) noexcept {
   const double c = cos_rotate_ * ce - sign * sin_rotate_ * se;
   const double s = sign * sin_rotate_ * ce + cos_rotate_ * se;
   const vec2 h = now_.heading;
-  const vec2 turned{c * h.x - s * h.y, s * h.x + c * h.y};
-  const double norm = std::sqrt(turned.x * turned.x + turned.y * turned.y);
-  now_.heading = {turned.x / norm, turned.y / norm};
+  now_.heading = unit({c * h.x - s * h.y, s * h.x + c * h.y});
 }
 
 void continuous_playworld::approach(object target) noexcept {
@@ -408,7 +413,7 @@ void continuous_playworld::approach(object target) noexcept {
   now_.at = {std::clamp(to.at.x + noise(config_.position_noise), room.x_low, room.x_high),
              std::clamp(to.at.y + noise(config_.position_noise), room.y_low, room.y_high)};
   const vec2 h = to.heading;
-  now_.heading = {ce * h.x - se * h.y, se * h.x + ce * h.y};
+  now_.heading = unit({ce * h.x - se * h.y, se * h.x + ce * h.y});
 }
 
 void continuous_playworld::set_heading_from_angle(double angle) noexcept {
