@@ -1,5 +1,6 @@
 #include "benchmarks.hpp"
 
+#include "continuous.hpp"
 #include "event_grid.hpp"
 #include "cluster.hpp"
 #include "signals.hpp"
@@ -287,6 +288,8 @@ const std::vector<group>& groups() {
       {"events", "cost per agent step as the number of salient events (options) grows", event_scaling},
       {"signals", "feature-space signals' cost per step on 16 features; RND against PyTorch", feature_signal_costs},
       {"cluster", "imrl gather of a 2,000-run directory against imrl run's writing of the same files", gathering},
+      {"continuous", "the continuous playworld alone, grid-v1's encodings, the paper's agent over grid-v1",
+       continuous_rates},
   };
   return all;
 }

@@ -24,3 +24,9 @@ add_test(NAME reproduction.sensitivity_short
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/run_sensitivity.sh $<TARGET_FILE:imrl> ${IMRL_SYSTEM_PYTHON}
                  ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/sensitivity-short)
 set_tests_properties(reproduction.sensitivity_short PROPERTIES ENVIRONMENT "IMRL_PLUGIN_PATH=" TIMEOUT 600)
+
+# The claim docs/layered.md makes for the paper's agent over imrl/grid-v1 on the continuous playworld.
+add_test(NAME reproduction.continuous_playworld
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/run_layered.sh $<TARGET_FILE:imrl> ${IMRL_SYSTEM_PYTHON}
+                 ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/continuous-playworld)
+set_tests_properties(reproduction.continuous_playworld PROPERTIES ENVIRONMENT "IMRL_PLUGIN_PATH=" TIMEOUT 300)
