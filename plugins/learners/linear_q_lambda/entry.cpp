@@ -1,0 +1,3 @@
+#include "linear_q_lambda.hpp"
+
+IMRL_PLUGIN(imrl::linear_q_lambda::descriptor())
