@@ -1,5 +1,5 @@
 # Every folder below plugins/<kind>/ with a CMakeLists.txt is one plugin.
-foreach(kind environments learners motivation)
+foreach(kind environments learners motivation representations)
   file(GLOB plugin_dirs LIST_DIRECTORIES true ${CMAKE_CURRENT_SOURCE_DIR}/${kind}/*)
   list(SORT plugin_dirs)
   foreach(dir IN LISTS plugin_dirs)
