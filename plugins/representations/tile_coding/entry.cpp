@@ -1,0 +1,3 @@
+#include "tile_coding.hpp"
+
+IMRL_PLUGIN(imrl::tile_coding::descriptor())

@@ -1,0 +1,182 @@
+#include "tile_coding.hpp"
+
+#include <imrl/param_reader.hpp>
+#include <imrl/random.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+
+namespace imrl::tile_coding {
+
+namespace {
+
+constexpr const char* plugin_id = "imrl/tile-coding-v1";
+
+constexpr param_spec schema[] = {
+    {.name = "features",
+     .type = param_type::array,
+     .default_json = "[]",
+     .description = "Names of the world's features to tile, each with finite bounds; [] tiles all of them"},
+    {.name = "tilings",
+     .type = param_type::integer,
+     .default_json = "8",
+     .min = 1,
+     .max = 256,
+     .description = "Number of tilings n, each displaced by 1, 3, 5, ... / n tile widths along the tiled features; "
+                    "a power of 2 of at least 4 times their count spreads the displacements best"},
+    {.name = "tiles",
+     .type = param_type::integer,
+     .default_json = "8",
+     .min = 1,
+     .max = 4096,
+     .unit = "tiles per feature",
+     .description = "Tiles across each tiled feature's range [low, high]; a tiling has one more, for its offset"},
+    {.name = "size",
+     .type = param_type::integer,
+     .default_json = "4096",
+     .min = 1,
+     .max = std::numeric_limits<std::int32_t>::max(),
+     .unit = "tiles",
+     .description = "Tiles in all: the sparse features the learner sees; a multiple of tilings. Each tiling gets "
+                    "size / tilings indices, numbered directly when its tiles fit, hashed into them otherwise"},
+};
+
+std::vector<std::string> feature_names(const param_reader& read, const nlohmann::json& value) {
+  if (!value.is_array()) read.reject("parameter 'features' must be an array of feature names, not " + value.dump());
+  std::vector<std::string> names;
+  for (const auto& name : value) {
+    if (!name.is_string())
+      read.reject("parameter 'features' must be an array of feature names, but holds " + name.dump());
+    names.push_back(name.get<std::string>());
+  }
+  return names;
+}
+
+/// One 64-bit hash of a tiling's coordinates: integer arithmetic only, the same on every platform.
+std::uint64_t hash_tile(std::uint64_t tiling, const std::uint64_t* coordinates, std::size_t count) noexcept {
+  std::uint64_t h = mix_seed(tiling);
+  for (std::size_t j = 0; j < count; ++j)
+    h = mix_seed(h ^ coordinates[j]);
+  return h;
+}
+
+} // namespace
+
+tile_config config_from_json(const nlohmann::json& params) {
+  const param_reader read(plugin_id, schema, params);
+  tile_config config{
+      .features = feature_names(read, params.at("features")),
+      .tilings = read.small_integer("tilings"),
+      .tiles = read.small_integer("tiles"),
+      .size = read.integer("size"),
+  };
+  if (config.size % config.tilings != 0)
+    read.reject("parameter 'size' is " + std::to_string(config.size) + ", not a multiple of tilings (" +
+                std::to_string(config.tilings) + "); each tiling gets size / tilings tiles");
+  return config;
+}
+
+tile_coder::tile_coder(const tile_config& config, const environment_spec& env)
+    : names_(config.features), world_features_(env.features.size()),
+      tilings_(static_cast<std::uint32_t>(config.tilings)), tiles_(static_cast<std::uint32_t>(config.tiles)),
+      per_tiling_(static_cast<std::uint64_t>(config.size / config.tilings)) {
+  const auto reject = [](const std::string& message) {
+    throw std::invalid_argument(std::string(plugin_id) + ": " + message);
+  };
+  if (names_.empty())
+    for (const auto& f : env.features)
+      names_.push_back(f.name);
+  if (names_.empty()) reject("the world declares no features to tile; give it a world with features");
+  for (std::size_t k = 0; k < names_.size(); ++k) {
+    const auto& name = names_[k];
+    if (std::find(names_.begin(), names_.begin() + static_cast<std::ptrdiff_t>(k), name) !=
+        names_.begin() + static_cast<std::ptrdiff_t>(k))
+      reject("feature '" + name + "' is listed twice in 'features'; list each once");
+    const auto it =
+        std::find_if(env.features.begin(), env.features.end(), [&](const feature_spec& f) { return f.name == name; });
+    if (it == env.features.end())
+      reject("the world has no feature '" + name + "'; 'features' must name the world's features");
+    if (!std::isfinite(it->low) || !std::isfinite(it->high) || !(it->high > it->low))
+      reject("feature '" + name + "' has bounds [" + std::to_string(it->low) + ", " + std::to_string(it->high) +
+             "]; tile coding needs finite bounds with low < high, so leave it out of 'features'");
+    dimensions_.push_back(dimension{static_cast<std::size_t>(it - env.features.begin()), it->low,
+                                    static_cast<double>(tiles_) * tilings_ / (it->high - it->low)});
+  }
+  const std::size_t d = dimensions_.size();
+  for (std::uint32_t i = 0; i < tilings_; ++i)
+    for (std::size_t j = 0; j < d; ++j)
+      offsets_.push_back(static_cast<std::uint32_t>((std::uint64_t{i} * (2 * j + 1)) % tilings_));
+  // A tiling has (tiles + 1)^d tiles; numbered directly when they fit its share of the indices.
+  const double per_grid = std::pow(static_cast<double>(tiles_) + 1.0, static_cast<double>(d));
+  hashed_ = per_grid > static_cast<double>(per_tiling_);
+  spec_.sparse_features = static_cast<feature_index>(config.size);
+  scratch_.resize(3 * d);
+  active_.resize(tilings_);
+  frozen_active_.resize(tilings_);
+}
+
+void tile_coder::tiles_of(std::span<const double> features, std::vector<feature_index>& out) const {
+  if (features.size() != world_features_)
+    throw std::invalid_argument(std::string(plugin_id) + ": an observation has " + std::to_string(features.size()) +
+                                " features, but the world's spec declares " + std::to_string(world_features_));
+  const std::size_t d = dimensions_.size();
+  std::uint64_t* const quotient = scratch_.data();
+  std::uint64_t* const remainder = quotient + d;
+  std::uint64_t* const coordinate = remainder + d;
+  const double top = static_cast<double>(tiles_) * tilings_;
+  for (std::size_t j = 0; j < d; ++j) {
+    // In 1/n tile widths; one subtraction and one product, so no fused multiply-add can change it.
+    double s = (features[dimensions_[j].feature] - dimensions_[j].low) * dimensions_[j].scale;
+    s = s > 0.0 ? std::min(s, top) : 0.0; // also maps NaN to 0
+    const auto q = static_cast<std::uint64_t>(s);
+    quotient[j] = q / tilings_;
+    remainder[j] = q % tilings_;
+  }
+  out.resize(tilings_);
+  const std::uint64_t side = std::uint64_t{tiles_} + 1;
+  for (std::uint32_t i = 0; i < tilings_; ++i) {
+    const std::uint32_t* offset = offsets_.data() + std::size_t{i} * d;
+    std::uint64_t index = 0;
+    for (std::size_t j = d; j-- > 0;) {
+      coordinate[j] = quotient[j] + (remainder[j] + offset[j] >= tilings_ ? 1 : 0);
+      index = index * side + coordinate[j];
+    }
+    if (hashed_) index = hash_tile(i, coordinate, d) % per_tiling_;
+    out[i] = static_cast<feature_index>(std::uint64_t{i} * per_tiling_ + index);
+  }
+}
+
+observation tile_coder::encode(const observation& world_obs) {
+  tiles_of(world_obs.features, active_);
+  return observation{0, {}, active_};
+}
+
+observation tile_coder::encode_frozen(const observation& world_obs) const {
+  tiles_of(world_obs.features, frozen_active_);
+  return observation{0, {}, frozen_active_};
+}
+
+nlohmann::json tile_coder::report() const { return {{"features", names_}, {"hashed", hashed_}}; }
+
+const plugin_descriptor& descriptor() {
+  static const plugin_descriptor d = [] {
+    plugin_descriptor p;
+    p.kind = plugin_kind::representation;
+    p.id = plugin_id;
+    p.version = "1.0.0";
+    p.summary = "Sutton's tile coding: tilings with asymmetric offsets over chosen features, hashed into a fixed size";
+    p.params = schema;
+    p.reads = observation_parts::dense_features;
+    p.yields = observation_parts::sparse_features;
+    p.make_representation = [](const nlohmann::json& params,
+                               const representation_context& ctx) -> std::unique_ptr<representation> {
+      return std::make_unique<tile_coder>(config_from_json(params), ctx.env);
+    };
+    return p;
+  }();
+  return d;
+}
+
+} // namespace imrl::tile_coding
