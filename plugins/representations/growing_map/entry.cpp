@@ -1,0 +1,3 @@
+#include "growing_map.hpp"
+
+IMRL_PLUGIN(imrl::growing_map::descriptor())
