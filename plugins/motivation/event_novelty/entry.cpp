@@ -1,0 +1,3 @@
+#include "event_novelty.hpp"
+
+IMRL_PLUGIN(imrl::event_novelty::descriptor())
