@@ -2,6 +2,7 @@
 
 #include "continuous.hpp"
 #include "event_grid.hpp"
+#include "layers.hpp"
 
 #include <imrl/random.hpp>
 #include <imrl/registry/registry.hpp>
@@ -286,6 +287,8 @@ const std::vector<group>& groups() {
       {"events", "cost per agent step as the number of salient events (options) grows", event_scaling},
       {"continuous", "the continuous playworld alone, grid-v1's encodings, the paper's agent over grid-v1",
        continuous_rates},
+      {"layers", "tile-coding-v1, linear-q-lambda-v1 over 8 tilings, growing-map-v1 at 100 to 10,000 nodes",
+       layer_rates},
   };
   return all;
 }

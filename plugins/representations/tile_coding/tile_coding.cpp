@@ -54,12 +54,11 @@ std::vector<std::string> feature_names(const param_reader& read, const nlohmann:
   return names;
 }
 
-/// One 64-bit hash of a tiling's coordinates: integer arithmetic only, the same on every platform.
-std::uint64_t hash_tile(std::uint64_t tiling, const std::uint64_t* coordinates, std::size_t count) noexcept {
-  std::uint64_t h = mix_seed(tiling);
-  for (std::size_t j = 0; j < count; ++j)
-    h = mix_seed(h ^ coordinates[j]);
-  return h;
+/// q / n exactly, by a product and a shift, for every q < 2^21 and n <= 256 (q * magic < 2^63, and
+/// the rounding error of magic = ceil(2^42 / n) stays below 1 / n for q < 2^34).
+constexpr int divide_shift = 42;
+constexpr std::uint64_t divide_magic(std::uint64_t n) noexcept {
+  return ((std::uint64_t{1} << divide_shift) + n - 1) / n;
 }
 
 } // namespace
@@ -81,7 +80,7 @@ tile_config config_from_json(const nlohmann::json& params) {
 tile_coder::tile_coder(const tile_config& config, const environment_spec& env)
     : names_(config.features), world_features_(env.features.size()),
       tilings_(static_cast<std::uint32_t>(config.tilings)), tiles_(static_cast<std::uint32_t>(config.tiles)),
-      per_tiling_(static_cast<std::uint64_t>(config.size / config.tilings)) {
+      magic_(divide_magic(tilings_)), per_tiling_(static_cast<std::uint64_t>(config.size / config.tilings)) {
   const auto reject = [](const std::string& message) {
     throw std::invalid_argument(std::string(plugin_id) + ": " + message);
   };
@@ -112,7 +111,9 @@ tile_coder::tile_coder(const tile_config& config, const environment_spec& env)
   const double per_grid = std::pow(static_cast<double>(tiles_) + 1.0, static_cast<double>(d));
   hashed_ = per_grid > static_cast<double>(per_tiling_);
   spec_.sparse_features = static_cast<feature_index>(config.size);
-  scratch_.resize(3 * d);
+  for (std::uint32_t i = 0; i < tilings_; ++i)
+    salts_.push_back(mix_seed(i));
+  scratch_.resize(2 * d);
   active_.resize(tilings_);
   frozen_active_.resize(tilings_);
 }
@@ -124,26 +125,26 @@ void tile_coder::tiles_of(std::span<const double> features, std::vector<feature_
   const std::size_t d = dimensions_.size();
   std::uint64_t* const quotient = scratch_.data();
   std::uint64_t* const remainder = quotient + d;
-  std::uint64_t* const coordinate = remainder + d;
   const double top = static_cast<double>(tiles_) * tilings_;
   for (std::size_t j = 0; j < d; ++j) {
     // In 1/n tile widths; one subtraction and one product, so no fused multiply-add can change it.
     double s = (features[dimensions_[j].feature] - dimensions_[j].low) * dimensions_[j].scale;
     s = s > 0.0 ? std::min(s, top) : 0.0; // also maps NaN to 0
     const auto q = static_cast<std::uint64_t>(s);
-    quotient[j] = q / tilings_;
-    remainder[j] = q % tilings_;
+    quotient[j] = (q * magic_) >> divide_shift;
+    remainder[j] = q - quotient[j] * tilings_;
   }
   out.resize(tilings_);
   const std::uint64_t side = std::uint64_t{tiles_} + 1;
   for (std::uint32_t i = 0; i < tilings_; ++i) {
     const std::uint32_t* offset = offsets_.data() + std::size_t{i} * d;
     std::uint64_t index = 0;
-    for (std::size_t j = d; j-- > 0;) {
-      coordinate[j] = quotient[j] + (remainder[j] + offset[j] >= tilings_ ? 1 : 0);
-      index = index * side + coordinate[j];
-    }
-    if (hashed_) index = hash_tile(i, coordinate, d) % per_tiling_;
+    for (std::size_t j = d; j-- > 0;)
+      index = index * side + quotient[j] + (remainder[j] + offset[j] >= tilings_ ? 1 : 0);
+    // Hashed: the tile's number (wrapping past 2^64, unsigned, so the same everywhere) mixed with
+    // the tiling's salt, reduced to [0, m) by a product instead of a division.
+    if (hashed_)
+      index = static_cast<std::uint64_t>((static_cast<uint128>(mix_seed(index ^ salts_[i])) * per_tiling_) >> 64);
     out[i] = static_cast<feature_index>(std::uint64_t{i} * per_tiling_ + index);
   }
 }

@@ -63,11 +63,13 @@ private:
   std::size_t world_features_;
   std::uint32_t tilings_;
   std::uint32_t tiles_;
+  std::uint64_t magic_;              ///< divides by n: see divide_magic
+  std::vector<std::uint64_t> salts_; ///< per tiling: mix(i)
   std::uint64_t per_tiling_;
   bool hashed_;
   std::vector<feature_index> active_;
   mutable std::vector<feature_index> frozen_active_;
-  mutable std::vector<std::uint64_t> scratch_; ///< per dimension: quotient, remainder, coordinate
+  mutable std::vector<std::uint64_t> scratch_; ///< per dimension: quotient and remainder by n
 };
 
 const plugin_descriptor& descriptor();

@@ -108,12 +108,13 @@ TEST(TileCoding, HashedTilingsStayInTheirShareAndMatchTheDocumentedHash) {
   for (std::uint64_t i = 0; i < 8; ++i) {
     EXPECT_GE(tiles[i], i * 64);
     EXPECT_LT(tiles[i], (i + 1) * 64);
-    // At the lower bounds every coordinate is 0: the hash of (i; 0, 0, 0).
-    std::uint64_t h = imrl::mix_seed(i);
-    for (int j = 0; j < 3; ++j)
-      h = imrl::mix_seed(h ^ 0U);
-    EXPECT_EQ(tiles[i], i * 64 + h % 64);
+    // At the lower bounds every coordinate is 0, so the tile's number is 0: mix(0 xor mix(i)),
+    // reduced to [0, 64) by its top 6 bits.
+    EXPECT_EQ(tiles[i], i * 64 + (imrl::mix_seed(imrl::mix_seed(i)) >> 58));
   }
+  // s = (1, 1, 0.5) tile widths, tiling 0 unshifted: tile number 1 + 9 * (1 + 9 * 0) = 10.
+  const auto other = active(*r, {0.125, 0.25, -1.0 + 0.125});
+  EXPECT_EQ(other[0], imrl::mix_seed(10 ^ imrl::mix_seed(0)) >> 58);
   EXPECT_FALSE(dynamic_cast<imrl::tile_coding::tile_coder*>(make(two_d).get())->hashed());
 }
 
