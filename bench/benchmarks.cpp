@@ -4,6 +4,7 @@
 #include "event_grid.hpp"
 #include "cluster.hpp"
 #include "signals.hpp"
+#include "layers.hpp"
 
 #include <imrl/random.hpp>
 #include <imrl/registry/registry.hpp>
@@ -290,6 +291,8 @@ const std::vector<group>& groups() {
       {"cluster", "imrl gather of a 2,000-run directory against imrl run's writing of the same files", gathering},
       {"continuous", "the continuous playworld alone, grid-v1's encodings, the paper's agent over grid-v1",
        continuous_rates},
+      {"layers", "tile-coding-v1, linear-q-lambda-v1 over 8 tilings, growing-map-v1 at 100 to 10,000 nodes",
+       layer_rates},
   };
   return all;
 }
