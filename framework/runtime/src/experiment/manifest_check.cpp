@@ -262,8 +262,8 @@ json manifest_checker::checked_value(const param_spec& spec, const json& value, 
     // since the plugin cannot know that folder; any other text (a module name) passes as it is.
     if (std::string_view(spec.unit) == "path" && !text.empty() && std::filesystem::path(text).is_relative()) {
       const std::filesystem::path beside = source_->base_dir / text;
-      std::error_code error;
-      if (std::filesystem::exists(beside, error))
+      std::error_code unreadable;
+      if (std::filesystem::exists(beside, unreadable))
         return json(std::filesystem::absolute(beside).lexically_normal().string());
     }
     return value;
