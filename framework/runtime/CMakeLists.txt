@@ -1,4 +1,5 @@
 # libimrl, used by the host, in rooms that depend downwards only:
+#   src/cluster/     shards, gathering and status of a sweep split between processes, Slurm scripts
 #   src/run/         the runner, evaluation, isolation, result files and the run store
 #   src/experiment/  the manifest, its checks, JSON positions and signal combination
 #   src/plugins/     loading plugin libraries, ELF checks, file hashes
