@@ -92,7 +92,7 @@ TEST(FuzzRegressions, AControlCharacterInAKeyIsWrittenOutInTheMessage) {
   EXPECT_EQ(refusal(read(IMRL_FUZZ_REGRESSIONS "/nul-in-a-key.json")),
             "[imrl.manifest.unknown_key] fuzz.json:3: /ev\\u0000on: unknown top-level key; expected one of name, "
             "description, environment, learner, motivation, steps, seeds, evaluation, output, plugin_path, run_base, "
-            "variants, baseline, occupancy");
+            "variants, baseline, occupancy, sweep, sweep_mode");
 }
 
 TEST(FuzzRegressions, AMessageMustNameThePointerOfItsValueAndWhatIsWrong) {
