@@ -1,4 +1,4 @@
-# imrl_add_plugin(NAME <name> KIND environment|learner|motivation
+# imrl_add_plugin(NAME <name> KIND environment|learner|motivation|representation
 #                 ENTRY <file> [SOURCES <file>...] [TESTS <file>...] [LIBRARIES <target>...]
 #                 [CONFORMANCE <file>...])
 #
@@ -27,8 +27,8 @@ function(imrl_add_plugin)
   if(NOT arg_NAME OR NOT arg_ENTRY)
     message(FATAL_ERROR "imrl_add_plugin: NAME and ENTRY are required")
   endif()
-  if(NOT arg_KIND MATCHES "^(environment|learner|motivation)$")
-    message(FATAL_ERROR "imrl_add_plugin(${arg_NAME}): KIND must be environment, learner or motivation, not '${arg_KIND}'")
+  if(NOT arg_KIND MATCHES "^(environment|learner|motivation|representation)$")
+    message(FATAL_ERROR "imrl_add_plugin(${arg_NAME}): KIND must be environment, learner, motivation or representation, not '${arg_KIND}'")
   endif()
 
   set(module imrl_${arg_NAME})

@@ -60,7 +60,8 @@ conformance::options options_of(const check_settings& s) {
                                           near ? fmt::format("; did you mean {}?", *near) : std::string()));
   }
   opts.only = s.only;
-  for (const plugin_kind kind : {plugin_kind::environment, plugin_kind::learner, plugin_kind::motivation})
+  for (const plugin_kind kind :
+       {plugin_kind::environment, plugin_kind::learner, plugin_kind::motivation, plugin_kind::representation})
     if (s.kind == conformance::kind_name(kind)) opts.expected_kind = kind;
   return opts;
 }
@@ -78,7 +79,7 @@ command_action add_check_command(CLI::App& app) {
   cmd->add_option("--params", s->params, "Parameters to create the plugins with, over their defaults (JSON object)");
   cmd->add_option("--only", s->only, "Run only this check (repeatable), e.g. environment.determinism");
   cmd->add_option("--kind", s->kind, "Fail plugin.load unless each plugin is of this kind")
-      ->check(CLI::IsMember({"environment", "learner", "motivation"}));
+      ->check(CLI::IsMember({"environment", "learner", "motivation", "representation"}));
   return [cmd, s]() -> int {
     if (!*cmd) return -1;
     const conformance::options opts = options_of(*s);

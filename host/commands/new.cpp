@@ -88,9 +88,9 @@ std::string prefix_hint() {
 command_action add_new_command(CLI::App& app) {
   auto s = std::make_shared<new_settings>();
   CLI::App* cmd = app.add_subcommand("new", "Write a plugin skeleton that builds and passes the conformance suite");
-  cmd->add_option("kind", s->kind, "environment, learner or motivation")
+  cmd->add_option("kind", s->kind, "environment, learner, motivation or representation")
       ->required()
-      ->check(CLI::IsMember({"environment", "learner", "motivation"}));
+      ->check(CLI::IsMember({"environment", "learner", "motivation", "representation"}));
   cmd->add_option("name", s->name, "NAME or NAMESPACE/NAME, e.g. mylab/event-bonus (the id gets -v1)")->required();
   cmd->add_option("dir", s->dir, "Folder to write (default: ./NAME); must not exist or be empty");
   return [cmd, s]() -> int {

@@ -43,6 +43,25 @@ std::string list_or_nothing(std::span<const char* const> list) {
   return list.empty() ? std::string("nothing") : fmt::format("{}", fmt::join(strings_of(list), ", "));
 }
 
+/// The observation parts in `parts`, by name: "state_ids", "dense_features", "sparse_features".
+std::vector<std::string> parts_of(std::uint32_t parts) {
+  std::vector<std::string> names;
+  if ((parts & observation_parts::state_ids) != 0) names.emplace_back("state_ids");
+  if ((parts & observation_parts::dense_features) != 0) names.emplace_back("dense_features");
+  if ((parts & observation_parts::sparse_features) != 0) names.emplace_back("sparse_features");
+  return names;
+}
+
+/// Environments and representations say what they yield; learners, signals and representations
+/// what they read.
+bool yields_matter(plugin_kind kind) { return kind == plugin_kind::environment || kind == plugin_kind::representation; }
+bool reads_matter(plugin_kind kind) { return kind != plugin_kind::environment; }
+
+std::string parts_line(std::uint32_t parts) {
+  const std::vector<std::string> names = parts_of(parts);
+  return names.empty() ? std::string("nothing") : fmt::format("{}", fmt::join(names, ", "));
+}
+
 std::string range_of(const param_spec& p) {
   if (p.type == param_type::string) return text(p.choices);
   if (p.type != param_type::real && p.type != param_type::integer) return "";
@@ -99,6 +118,8 @@ nlohmann::json to_json(const std::vector<entry>& entries) {
       item["status"] = to_string(e.status);
       item["provides"] = strings_of(d.provides);
       item["needs"] = strings_of(d.needs);
+      if (reads_matter(d.kind)) item["reads"] = parts_of(d.reads);
+      if (yields_matter(d.kind)) item["yields"] = parts_of(d.yields);
     } else {
       item["id"] = e.id.empty() ? nlohmann::json(nullptr) : nlohmann::json(e.id);
       item["path"] = e.path.string();
@@ -127,8 +148,11 @@ std::string format_table(const std::vector<entry>& entries) {
 }
 
 std::string format_parameters(const plugin_descriptor& d) {
-  std::string out = fmt::format("{}  {}  {}  {}\nprovides: {}\nneeds: {}\n\n", text(d.id), kind_name(d.kind),
+  std::string out = fmt::format("{}  {}  {}  {}\nprovides: {}\nneeds: {}\n", text(d.id), kind_name(d.kind),
                                 text(d.version), text(d.summary), list_or_nothing(d.provides), list_or_nothing(d.needs));
+  if (reads_matter(d.kind)) out += fmt::format("reads: {}\n", parts_line(d.reads));
+  if (yields_matter(d.kind)) out += fmt::format("yields: {}\n", parts_line(d.yields));
+  out += '\n';
   if (d.params.empty()) return out + "no parameters\n";
   std::vector<std::vector<std::string>> rows{{"NAME", "TYPE", "DEFAULT", "RANGE", "UNIT", "DESCRIPTION"}};
   for (const param_spec& p : d.params)

@@ -9,7 +9,7 @@ shift 2
 rm -rf "$work"
 mkdir -p "$work"
 imrl="$prefix/bin/imrl"
-for kind in environment learner motivation; do
+for kind in environment learner motivation representation; do
   dir="$work/$kind"
   "$imrl" new "$kind" "ci/new-$kind" "$dir"
   cmake -S "$dir" -B "$dir/build" -DCMAKE_PREFIX_PATH="$prefix" -DCMAKE_BUILD_TYPE=Release "$@"

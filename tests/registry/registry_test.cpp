@@ -270,9 +270,11 @@ TEST_F(Registry, WritesEntriesAsJson) {
   const auto expected = nlohmann::json::array({
       {{"id", "test/alpha-v1"}, {"kind", "environment"}, {"version", "1.0.0"},
        {"summary", "A world where nothing moves"}, {"path", alpha.string()}, {"status", "ok"},
-       {"provides", {"test.still/1"}}, {"needs", nlohmann::json::array()}},
+       {"provides", {"test.still/1"}}, {"needs", nlohmann::json::array()},
+       {"yields", {"state_ids", "dense_features"}}},
       {{"id", "test/beta-v1"}, {"kind", "motivation"}, {"version", "0.3.0"}, {"summary", "Pays the same every step"},
-       {"path", beta.string()}, {"status", "ok"}, {"provides", nlohmann::json::array()}, {"needs", {"test.still/1"}}},
+       {"path", beta.string()}, {"status", "ok"}, {"provides", nlohmann::json::array()}, {"needs", {"test.still/1"}},
+       {"reads", {"state_ids"}}},
       {{"id", "test/gamma-v1"}, {"path", gamma.string()}, {"status", "broken"},
        {"error", "[imrl.loader.bad_descriptor] plugin '" + gamma.string() + "' has a bad descriptor: summary is empty"}},
       {{"id", nullptr}, {"path", notes.string()}, {"status", "broken"}, {"error", not_a_library(notes)}},
@@ -304,6 +306,7 @@ TEST_F(Registry, FormatsTheParametersOfAPlugin) {
             "test/alpha-v1  environment  1.0.0  A world where nothing moves\n"
             "provides: test.still/1\n"
             "needs: nothing\n"
+            "yields: state_ids, dense_features\n"
             "\n"
             "NAME    TYPE     DEFAULT   RANGE          UNIT   DESCRIPTION\n"
             "size    integer  4         [1, 64]        cells  side of the square\n"
@@ -313,6 +316,7 @@ TEST_F(Registry, FormatsTheParametersOfAPlugin) {
             "test/beta-v1  motivation  0.3.0  Pays the same every step\n"
             "provides: nothing\n"
             "needs: test.still/1\n"
+            "reads: state_ids\n"
             "\n"
             "NAME   TYPE  DEFAULT  RANGE  UNIT  DESCRIPTION\n"
             "bonus  real  0.5                   the reward of every step\n");
@@ -325,7 +329,14 @@ TEST(FormatParameters, SaysWhenThereAreNone) {
   d.version = "1.0.0";
   d.summary = "Nothing to set";
   EXPECT_EQ(imrl::registry::format_parameters(d),
-            "test/plain-v1  learner  1.0.0  Nothing to set\nprovides: nothing\nneeds: nothing\n\nno parameters\n");
+            "test/plain-v1  learner  1.0.0  Nothing to set\nprovides: nothing\nneeds: nothing\nreads: state_ids\n\nno "
+            "parameters\n");
+  d.kind = imrl::plugin_kind::representation;
+  d.reads = imrl::observation_parts::dense_features;
+  d.yields = imrl::observation_parts::state_ids | imrl::observation_parts::sparse_features;
+  EXPECT_EQ(imrl::registry::format_parameters(d), "test/plain-v1  representation  1.0.0  Nothing to set\nprovides: "
+                                                  "nothing\nneeds: nothing\nreads: dense_features\nyields: "
+                                                  "state_ids, sparse_features\n\nno parameters\n");
 }
 
 TEST(EntryStatus, ReadsAsOkOrBroken) {

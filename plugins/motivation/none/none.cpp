@@ -9,6 +9,7 @@ const plugin_descriptor& descriptor() {
     p.id = "imrl/none-v1";
     p.version = "1.0.0";
     p.summary = "No intrinsic reward: the extrinsic-only baseline";
+    p.reads = observation_parts::none; // it reads no observation, so it suits any world or layer
     p.make_motivation = [](const nlohmann::json&, const motivation_context&) -> std::unique_ptr<motivation> {
       return std::make_unique<none_motivation>();
     };

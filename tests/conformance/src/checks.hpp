@@ -43,4 +43,10 @@ child_outcome learner_evaluation(check_context& ctx);
 child_outcome learner_predictor(check_context& ctx);
 child_outcome learner_environments(check_context& ctx);
 
+// Representations (checks_representation.cpp).
+child_outcome representation_determinism(check_context& ctx);
+child_outcome representation_bounds(check_context& ctx);
+child_outcome representation_frozen(check_context& ctx);
+child_outcome representation_reset(check_context& ctx);
+
 } // namespace imrl::conformance::detail

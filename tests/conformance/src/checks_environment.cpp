@@ -136,7 +136,17 @@ child_outcome environment_spec_fields(check_context& ctx) {
   note_call("spec()");
   const environment_spec& s = env->spec();
   std::vector<std::string> problems;
-  if (s.state_count <= 0) problems.push_back(fmt::format("state_count is {}; it must be at least 1", s.state_count));
+  // A world without a tabular view (its descriptor's yields omits state ids) declares no states.
+  const std::uint32_t yields = ctx.plugin().descriptor().yields;
+  const bool tabular = (yields & observation_parts::state_ids) != 0;
+  if (tabular && s.state_count <= 0)
+    problems.push_back(fmt::format("state_count is {}; a world that yields state ids has at least 1", s.state_count));
+  if (!tabular && s.state_count != 0)
+    problems.push_back(fmt::format("state_count is {}; a world that yields no state ids declares 0", s.state_count));
+  if (((yields & observation_parts::sparse_features) != 0) != (s.sparse_features > 0))
+    problems.push_back(fmt::format("sparse_features is {}, but the descriptor's yields {} sparse features",
+                                   s.sparse_features,
+                                   (yields & observation_parts::sparse_features) != 0 ? "includes" : "omits"));
   if (s.action_count <= 0) problems.push_back(fmt::format("action_count is {}; it must be at least 1", s.action_count));
   if (s.action_names.size() != static_cast<std::size_t>(std::max(s.action_count, 0)))
     problems.push_back(
@@ -184,8 +194,10 @@ child_outcome environment_observations(check_context& ctx) {
   const auto problem =
       rollout(*env, rollout_seed, rollout_steps, [&](const step_result& r, moment t) -> std::optional<std::string> {
         const observation& o = r.obs;
-        if (o.state < 0 || o.state >= s.state_count)
-          return fmt::format("{} gives state {}, outside [0, {})", when(t), o.state, s.state_count);
+        if (s.state_count == 0 ? o.state != 0 : o.state < 0 || o.state >= s.state_count)
+          return s.state_count == 0 ? fmt::format("{} gives state {}, but the spec declares no states (state 0)",
+                                                  when(t), o.state)
+                                    : fmt::format("{} gives state {}, outside [0, {})", when(t), o.state, s.state_count);
         if (o.features.size() != s.features.size())
           return fmt::format("{} gives {} features, but the spec declares {}", when(t), o.features.size(),
                              s.features.size());
@@ -363,7 +375,7 @@ child_outcome environment_episode_end(check_context& ctx) {
                   fmt::format("the episode's end is reported but not enforced: step() goes on after a {} step", how));
     note_call("reset() after the episode ended");
     const observation o = env->reset();
-    if (o.state < 0 || o.state >= s.state_count)
+    if (s.state_count == 0 ? o.state != 0 : o.state < 0 || o.state >= s.state_count)
       return fail("reset() after the end of an episode starts a new one", fmt::format("it gives state {}", o.state),
                   "reset() does not restore the world's state completely");
     note_call("step() after the reset that followed an end");

@@ -293,7 +293,7 @@ child_outcome plugin_load(check_context& ctx) {
   out.extra["id"] = std::string(text_of(d->id));
   const auto kind = static_cast<std::uint32_t>(d->kind);
   if (kind >= static_cast<std::uint32_t>(plugin_kind::environment) &&
-      kind <= static_cast<std::uint32_t>(plugin_kind::motivation))
+      kind <= static_cast<std::uint32_t>(plugin_kind::representation))
     out.extra["kind"] = kind;
   return out;
 }
@@ -321,9 +321,13 @@ child_outcome plugin_descriptor_fields(check_context& ctx) {
   const plugin_descriptor& d = ctx.raw_descriptor();
   std::vector<std::string> problems;
   const auto kind = static_cast<std::uint32_t>(d.kind);
-  const bool known_kind = kind >= 1 && kind <= 3;
+  // Fields after make_motivation exist from ABI 1.1 on: a 1.0 descriptor ends before them.
+  const bool has_1_1_fields = d.abi_minor >= 1;
+  const bool known_kind = kind >= 1 && kind <= (has_1_1_fields ? 4U : 3U);
   if (!known_kind)
-    problems.push_back(fmt::format("kind is {}, not environment (1), learner (2) or motivation (3)", kind));
+    problems.push_back(fmt::format("kind is {}, not environment (1), learner (2), motivation (3) or representation "
+                                   "(4, from ABI 1.1)",
+                                   kind));
   if (!semantic_version(text_of(d.version)))
     problems.push_back(
         fmt::format("version '{}' is not a semantic version MAJOR.MINOR.PATCH such as 1.0.0", text_of(d.version)));
@@ -331,10 +335,11 @@ child_outcome plugin_descriptor_fields(check_context& ctx) {
   if (summary.empty()) problems.emplace_back("summary is empty");
   if (summary.find('\n') != std::string_view::npos) problems.emplace_back("summary is more than one line");
   if (known_kind) {
-    const std::array<std::pair<plugin_kind, bool>, 3> factories{
+    const std::array<std::pair<plugin_kind, bool>, 4> factories{
         {{plugin_kind::environment, d.make_environment != nullptr},
          {plugin_kind::learner, d.make_learner != nullptr},
-         {plugin_kind::motivation, d.make_motivation != nullptr}}};
+         {plugin_kind::motivation, d.make_motivation != nullptr},
+         {plugin_kind::representation, has_1_1_fields && d.make_representation != nullptr}}};
     for (const auto& [k, set] : factories) {
       if (k == d.kind && !set)
         problems.push_back(fmt::format("kind is {} but make_{} is not set", kind_name(k), kind_name(k)));

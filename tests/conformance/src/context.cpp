@@ -148,9 +148,10 @@ json check_context::params(const json& overrides) {
     throw;
   }
   const runtime::experiment& e = m.variants.front();
-  json complete = plugin().kind() == plugin_kind::environment ? e.environment.params
-                  : plugin().kind() == plugin_kind::learner   ? e.learner.params
-                                                              : e.motivation.front().params;
+  json complete = plugin().kind() == plugin_kind::environment      ? e.environment.params
+                  : plugin().kind() == plugin_kind::learner        ? e.learner.params
+                  : plugin().kind() == plugin_kind::representation ? e.representation->params
+                                                                   : e.motivation.front().params;
   if (defaults) default_params_ = complete;
   return complete;
 }

@@ -75,6 +75,8 @@ const plugin_descriptor& check_learner_descriptor() {
     p.version = "1.0.0";
     p.summary = "The conformance suite's learner: uniformly random actions, and a stand-in predictor";
     p.provides = random_learner_provides;
+    // It reads nothing of its observations, so it suits any representation the suite checks.
+    p.reads = observation_parts::none;
     p.make_learner = [](const nlohmann::json&, const learner_context& ctx) -> std::unique_ptr<learner> {
       return std::make_unique<random_learner>(ctx);
     };

@@ -20,6 +20,7 @@ constexpr std::optional<plugin_kind> every_kind = std::nullopt;
 constexpr std::optional<plugin_kind> environments = plugin_kind::environment;
 constexpr std::optional<plugin_kind> motivations = plugin_kind::motivation;
 constexpr std::optional<plugin_kind> learners = plugin_kind::learner;
+constexpr std::optional<plugin_kind> representations = plugin_kind::representation;
 
 const std::vector<catalogue_entry>& entries() {
   using namespace detail;
@@ -73,6 +74,16 @@ const std::vector<catalogue_entry>& entries() {
       {{"learner.environments", "works with every environment on the search path that provides what it needs",
         learners},
        learner_environments},
+      {{"representation.determinism", "same seed and observations, same encodings", representations},
+       representation_determinism},
+      {{"representation.bounds", "encodings inside the spec, which agrees with the descriptor's yields",
+        representations},
+       representation_bounds},
+      {{"representation.frozen",
+        "encode_frozen() repeatable, and calls of it between training steps change nothing encode() returns",
+        representations},
+       representation_frozen},
+      {{"representation.reset", "reset() restores the initial state", representations}, representation_reset},
   };
   return table;
 }

@@ -90,7 +90,42 @@ private:
   learner_driver driver_;
 };
 
+class representation_workload final : public workload {
+public:
+  representation_workload(check_context& ctx, const nlohmann::json& params, std::uint64_t seed)
+      : inputs_(derive_seed(seed, "world"), 2000) {
+    note_call("the factory");
+    layer_ = ctx.plugin().make_representation(params, representation_context{inputs_.spec(), seed});
+  }
+  void advance(std::int64_t steps) override {
+    note_call("encode()");
+    for (std::int64_t i = 0; i < steps; ++i) {
+      note_step(i);
+      digest_.add(layer_->encode(inputs_.at(static_cast<std::size_t>(i) % inputs_.size())));
+    }
+  }
+
+private:
+  world_observations inputs_;
+  std::shared_ptr<representation> layer_;
+};
+
 } // namespace
+
+world_observations::world_observations(std::uint64_t seed, std::int64_t count)
+    : width_(world_.spec().features.size()) {
+  rng actions(derive_seed(seed, "actions"));
+  const auto keep = [&](const observation& o) {
+    states_.push_back(o.state);
+    features_.insert(features_.end(), o.features.begin(), o.features.end());
+  };
+  keep(world_.reset(seed));
+  while (static_cast<std::int64_t>(states_.size()) < count) {
+    const step_result r =
+        world_.step(static_cast<action_id>(actions.below(static_cast<std::uint64_t>(world_.spec().action_count))));
+    keep(r.terminated || r.truncated ? world_.reset(std::nullopt) : r.obs);
+  }
+}
 
 observation observation_copies::hold(const observation& o) {
   newest_ = 1 - newest_;
@@ -165,7 +200,7 @@ std::unique_ptr<workload> make_workload(check_context& ctx, const nlohmann::json
   case plugin_kind::learner:
     return std::make_unique<learner_workload>(ctx, params, seed);
   case plugin_kind::representation:
-    break;
+    return std::make_unique<representation_workload>(ctx, params, seed);
   }
   throw std::logic_error("the conformance suite has no workload for this kind of plugin");
 }
@@ -185,14 +220,18 @@ bool create_with_factory(check_context& ctx, const nlohmann::json& params) {
     const std::shared_ptr<environment> world = ctx.make_learner_world();
     return d.make_learner(params, learner_context{world->spec(), 1}) != nullptr;
   }
-  case plugin_kind::representation:
-    break;
+  case plugin_kind::representation: {
+    const check_world world;
+    return d.make_representation(params, representation_context{world.spec(), 1}) != nullptr;
+  }
   }
   throw std::logic_error("the conformance suite cannot create this kind of plugin");
 }
 
 std::int64_t typical_steps(plugin_kind kind) noexcept {
-  return kind == plugin_kind::environment ? 20000 : kind == plugin_kind::motivation ? 10000 : 5000;
+  return kind == plugin_kind::environment                                         ? 20000
+         : kind == plugin_kind::motivation || kind == plugin_kind::representation ? 10000
+                                                                                  : 5000;
 }
 
 } // namespace imrl::conformance::detail

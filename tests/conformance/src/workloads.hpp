@@ -2,6 +2,7 @@
 // Deterministic runs of one plugin object, summarised by a digest, so that two runs that should be
 // the same (same seed, another instance, another thread) can be compared by one number.
 
+#include "check_world.hpp"
 #include "context.hpp"
 
 #include <imrl/plugin.hpp>
@@ -26,6 +27,9 @@ public:
     add(static_cast<std::uint64_t>(o.state));
     for (double f : o.features)
       add(f);
+    add(static_cast<std::uint64_t>(o.active.size()));
+    for (feature_index i : o.active)
+      add(static_cast<std::uint64_t>(i));
   }
   void add(const step_result& r) noexcept {
     add(r.obs);
@@ -98,6 +102,34 @@ public:
 
 protected:
   digest digest_;
+};
+
+/// Observations of the check world under uniformly random actions, copied so that they outlive the
+/// world: what the suite feeds a representation.
+class world_observations {
+public:
+  world_observations(std::uint64_t seed, std::int64_t count);
+  [[nodiscard]] const environment_spec& spec() const noexcept { return world_.spec(); }
+  [[nodiscard]] std::size_t size() const noexcept { return states_.size(); }
+  [[nodiscard]] observation at(std::size_t i) const noexcept {
+    return {states_[i], std::span<const double>(features_).subspan(i * width_, width_)};
+  }
+
+private:
+  check_world world_;
+  std::size_t width_;
+  std::vector<state_id> states_;
+  std::vector<double> features_;
+};
+
+/// The layer's output, copied.
+struct encoded {
+  state_id state = 0;
+  std::vector<double> features;
+  std::vector<feature_index> active;
+  explicit encoded(const observation& o)
+      : state(o.state), features(o.features.begin(), o.features.end()), active(o.active.begin(), o.active.end()) {}
+  friend bool operator==(const encoded&, const encoded&) = default;
 };
 
 /// A workload of the checked plugin's kind, with `params` (complete) and `seed`.

@@ -82,11 +82,13 @@ TEST(Catalogue, HasTheChecksOfEveryKindAndOfEachKind) {
   std::set<std::string> names;
   for (const check_info& c : catalogue())
     EXPECT_TRUE(names.insert(std::string(c.name)).second) << c.name;
-  // 10 checks for every plugin, then 9 of environments, 5 of motivation signals, 5 of learners.
-  EXPECT_EQ(catalogue().size(), 29U);
+  // 10 checks for every plugin, then 9 of environments, 5 of motivation signals, 5 of learners, 4
+  // of representations.
+  EXPECT_EQ(catalogue().size(), 33U);
   EXPECT_EQ(checks_for(imrl::plugin_kind::environment).size(), 19U);
   EXPECT_EQ(checks_for(imrl::plugin_kind::motivation).size(), 15U);
   EXPECT_EQ(checks_for(imrl::plugin_kind::learner).size(), 15U);
+  EXPECT_EQ(checks_for(imrl::plugin_kind::representation).size(), 14U);
   EXPECT_EQ(catalogue().front().name, "plugin.load");
   EXPECT_THROW(static_cast<void>(run_check(fixture("good_world"), "environment.speed")), std::invalid_argument);
 }
@@ -95,6 +97,18 @@ TEST(GoodPlugins, TheCheckWorldPassesEverything) { expect_all_pass("good_world",
 
 TEST(GoodPlugins, AWorldWithUnvisitedStatesPassesEverything) {
   expect_all_pass("wide_world", imrl::plugin_kind::environment);
+}
+
+TEST(GoodPlugins, ALayerThatLearnsPassesEverything) {
+  expect_all_pass("good_layer", imrl::plugin_kind::representation);
+}
+
+TEST(BrokenPlugins, EachBrokenLayerFailsExactlyTheCheckItBreaks) {
+  expect_failures("moody_layer", {{"representation.determinism", {"encoded as", "seed"}}},
+                  {"representation.frozen", "representation.reset", "lifecycle.independent", "lifecycle.threads"});
+  expect_failures("spilling_layer", {{"representation.bounds", {"state 11 is outside [0, 11)", "too narrow"}}});
+  expect_failures("thawing_layer", {{"representation.frozen", {"interleaved", "evaluation would change training"}}});
+  expect_failures("lazy_reset_layer", {{"representation.reset", {"after reset(), observation", "does not clear"}}});
 }
 
 TEST(GoodPlugins, ASignalWithEveryKindOfParameterPassesEverything) {
