@@ -1,11 +1,8 @@
 """imrl/python-v1: signals written in Python inside the host."""
 
 import json
-import os
-import pathlib
 import subprocess
 
-import pandas as pd
 import pytest
 
 import imrl

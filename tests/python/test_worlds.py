@@ -130,7 +130,8 @@ def test_reset_refuses_a_bad_seed():
 
 def test_parameters_reach_the_world():
     assert imrl.make("imrl/gridworld-v1", size=7).state_count == 49
-    assert imrl.make("imrl/gridworld-v1").state_count == imrl.describe("imrl/gridworld-v1")["params"][0]["default"] ** 2
+    size = next(p for p in imrl.describe("imrl/gridworld-v1")["params"] if p["name"] == "size")
+    assert imrl.make("imrl/gridworld-v1").state_count == size["default"] ** 2
 
 
 def test_unknown_ids_and_parameters_are_refused_with_a_suggestion():

@@ -2,7 +2,7 @@
 
 
 class RaisesAt:
-    def __init__(self, spec, seed, step, seed_index_to_fail=None):
+    def __init__(self, spec, seed, step):
         self.step = step
 
     def reward(self, t):
@@ -32,14 +32,11 @@ class Probe:
         self.spec = spec
         self.seed = seed
         self.args = args
-        self.kept = None
-
     def reward(self, t):
         assert t.obs.flags.writeable is False and t.next_obs.dtype == "float64"
         assert len(t.obs) == len(self.spec.features)
         assert isinstance(t.events, tuple) and all(e in self.spec.events for e in t.events)
         assert 0 <= t.next_state < self.spec.state_count and 0 <= t.action < self.spec.action_count
-        self.kept = t
         return float(t.next_state) * self.args.get("scale", 1.0)
 
     def reset(self):
