@@ -68,7 +68,8 @@ foreach(name legacy_world legacy_learner legacy_signal)
   set_target_properties(${target} PROPERTIES PREFIX "" OUTPUT_NAME ${name} LIBRARY_OUTPUT_DIRECTORY ${legacy_fixture_dir}
                         CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON)
   target_compile_options(${target} PRIVATE $<$<CXX_COMPILER_ID:GNU>:-fno-gnu-unique>)
-  target_link_options(${target} PRIVATE -Wl,--no-undefined)
+  # The version script imrl_add_plugin links with (written by the conformance tests' CMakeLists).
+  target_link_options(${target} PRIVATE -Wl,--no-undefined -Wl,--version-script=${CMAKE_BINARY_DIR}/imrl-plugin-exports.map)
   list(APPEND legacy_fixture_targets ${target})
   string(TOUPPER ${name} upper)
   add_dependencies(loader_tests ${target})
@@ -79,7 +80,8 @@ target_link_libraries(loader_tests PRIVATE imrl::runtime)
 
 # The same plugins run by the host through a manifest, and through the conformance suite.
 add_test(NAME loader.legacy_manifest
-         COMMAND imrl run ${CMAKE_CURRENT_SOURCE_DIR}/data/legacy.json --out ${CMAKE_CURRENT_BINARY_DIR}/legacy-run --force)
+         COMMAND imrl run ${CMAKE_CURRENT_SOURCE_DIR}/data/legacy.json --out ${CMAKE_CURRENT_BINARY_DIR}/legacy-run --force
+                 --no-plot)
 foreach(name legacy_world legacy_learner legacy_signal)
   add_test(NAME loader.legacy_check_${name} COMMAND imrl check ${legacy_fixture_dir}/${name}.so)
 endforeach()

@@ -78,6 +78,8 @@ TEST(Legacy, AWorldOfABI10IsReadAs11) {
   EXPECT_TRUE(r.events.empty());
   EXPECT_FALSE(r.terminated);
   EXPECT_TRUE(r.truncated) << "after 7 steps";
+  EXPECT_THROW((void)world->step(0), std::logic_error) << "the episode was cut";
+  (void)world->reset();
   EXPECT_THROW((void)world->step(3), std::invalid_argument);
 }
 

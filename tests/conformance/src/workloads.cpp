@@ -101,12 +101,14 @@ public:
     note_call("encode()");
     for (std::int64_t i = 0; i < steps; ++i) {
       note_step(i);
-      digest_.add(layer_->encode(inputs_.at(static_cast<std::size_t>(i) % inputs_.size())));
+      digest_.add(layer_->encode(inputs_.at(next_)));
+      next_ = (next_ + 1) % inputs_.size();
     }
   }
 
 private:
   world_observations inputs_;
+  std::size_t next_ = 0; // the next observation to encode, so that runs in pieces are runs in one
   std::shared_ptr<representation> layer_;
 };
 

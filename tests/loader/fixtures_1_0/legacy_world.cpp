@@ -23,10 +23,12 @@ public:
   imrl::observation reset(std::optional<std::uint64_t>) override {
     cell_ = 0;
     steps_ = 0;
+    running_ = true;
     return view();
   }
 
   imrl::step_result step(imrl::action_id action) override {
+    if (!running_) throw std::logic_error("legacy world: step() before reset() or after the episode ended");
     if (action < 0 || action >= spec_.action_count)
       throw std::invalid_argument("legacy world: action " + std::to_string(action) + " is not 0, 1 or 2");
     const imrl::state_id before = cell_;
@@ -36,6 +38,7 @@ public:
     r.truncated = !r.terminated && steps_ == legacy::episode_limit;
     if (cell_ != before) r.events.insert(legacy::moved_event);
     if (r.terminated) r.events.insert(legacy::end_event);
+    running_ = !r.terminated && !r.truncated;
     return r;
   }
 
@@ -48,6 +51,7 @@ private:
   imrl::environment_spec spec_;
   imrl::state_id cell_ = 0;
   std::int64_t steps_ = 0;
+  bool running_ = false;
   std::array<double, 2> features_{};
 };
 
