@@ -209,6 +209,9 @@ child_outcome learner_environments(check_context& ctx) {
     if (entry.status != registry::entry_status::ok || entry.plugin->kind() != plugin_kind::environment) continue;
     const auto& offered = entry.plugin->descriptor().provides;
     if (!std::all_of(d.needs.begin(), d.needs.end(), [&](const char* c) { return lists(offered, c); })) continue;
+    // A world that yields none of what the learner reads (no state ids for a tabular learner) is
+    // one the manifest check refuses without a representation: not this learner's to support.
+    if (d.reads != observation_parts::none && (entry.plugin->descriptor().yields & d.reads) == 0) continue;
     const std::string id(entry.plugin->id());
     supported.push_back(id);
     try {

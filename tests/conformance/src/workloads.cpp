@@ -101,13 +101,16 @@ public:
     note_call("encode()");
     for (std::int64_t i = 0; i < steps; ++i) {
       note_step(i);
-      digest_.add(layer_->encode(inputs_.at(static_cast<std::size_t>(i) % inputs_.size())));
+      digest_.add(layer_->encode(inputs_.at(next_++ % inputs_.size())));
     }
   }
 
 private:
   world_observations inputs_;
   std::shared_ptr<representation> layer_;
+  // Where the next advance() goes on: a run advanced in several calls sees the same inputs as one
+  // advanced in a single call.
+  std::size_t next_ = 0;
 };
 
 } // namespace
