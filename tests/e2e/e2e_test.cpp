@@ -9,6 +9,7 @@
 #include <iterator>
 #include <sstream>
 #include <string>
+#include <vector>
 
 namespace fs = std::filesystem;
 
@@ -25,7 +26,8 @@ command_result host(const std::string& args) {
   if (pipe == nullptr) return {-1, "popen failed"};
   std::string out;
   std::array<char, 4096> buf{};
-  for (std::size_t n; (n = std::fread(buf.data(), 1, buf.size(), pipe)) > 0;) out.append(buf.data(), n);
+  for (std::size_t n; (n = std::fread(buf.data(), 1, buf.size(), pipe)) > 0;)
+    out.append(buf.data(), n);
   const int raw = ::pclose(pipe);
   return {WIFEXITED(raw) ? WEXITSTATUS(raw) : -1, out};
 }
@@ -54,7 +56,8 @@ protected:
 
 // Everything but provenance.json (timestamps) and runs.csv (wall times), which must not depend on
 // the number of threads or on the run; manifest.resolved.json also records the run directory.
-const std::array<const char*, 4> deterministic_files{"episodes.csv", "intrinsic.csv", "evaluation.csv", "summary.json"};
+const std::array<const char*, 5> deterministic_files{"episodes.csv", "intrinsic.csv", "evaluation.csv", "summary.json",
+                                                     "learner.csv"};
 
 nlohmann::json resolved_without_output(const fs::path& dir) {
   auto j = nlohmann::json::parse(read(dir / "manifest.resolved.json"));
@@ -65,7 +68,8 @@ nlohmann::json resolved_without_output(const fs::path& dir) {
 TEST_F(e2e, RunWritesEveryFileWithTheContractColumns) {
   const auto r = host("run " + data("gridworld-small.json") + " --no-plot --jobs 2 --out '" + out("a").string() + "'");
   ASSERT_EQ(r.status, 0) << r.output;
-  for (const char* f : deterministic_files) EXPECT_TRUE(fs::exists(out("a") / f)) << f;
+  for (const char* f : deterministic_files)
+    EXPECT_TRUE(fs::exists(out("a") / f)) << f;
   EXPECT_TRUE(fs::exists(out("a") / "manifest.resolved.json"));
   EXPECT_TRUE(fs::exists(out("a") / "provenance.json"));
   EXPECT_TRUE(fs::exists(out("a") / "runs.csv"));
@@ -101,10 +105,45 @@ TEST_F(e2e, RunWritesEveryFileWithTheContractColumns) {
   EXPECT_EQ(provenance.at("plugins")[0].at("sha256").get<std::string>().size(), 64U);
 }
 
+TEST_F(e2e, TheOptionsLearnersReportGoesToTidyFilesAfterEveryEvaluationAndAtTheEnd) {
+  const std::string manifest = std::string(IMRL_E2E_DATA) + "/../../../manifests/hierarchy.json";
+  const auto r = host("run '" + manifest + "' --seeds 1 --set /steps=1100 --no-plot --out '" + out("h").string() + "'");
+  ASSERT_EQ(r.status, 0) << r.output;
+  const auto lines = [&](const char* f) {
+    std::istringstream in(read(out("h") / f));
+    std::vector<std::string> all;
+    for (std::string line; std::getline(in, line);)
+      all.push_back(line);
+    return all;
+  };
+  // 4 variants x 1 seed x (4 evaluations, at 250 .. 1,000, and the end, 1,100).
+  const auto learner = lines("learner.csv");
+  ASSERT_EQ(learner.size(), 1U + 4 * 5);
+  EXPECT_EQ(learner[0], "variant,seed,step,decisions,episodes,option_count,steps");
+  EXPECT_EQ(learner[5].substr(0, 17), "intrinsic-reward-");
+  EXPECT_NE(learner[5].find(",0,1100,"), std::string::npos) << learner[5];
+  const auto options = lines("learner_options.csv");
+  EXPECT_EQ(options.at(0), "variant,seed,step,calls,created_at_step,event,event_id,initiation_set_size,invocations,"
+                           "model_updates,steps_executed,termination_states");
+  EXPECT_GT(options.size(), 1U);
+  const auto calls = lines("learner_option_calls.csv");
+  EXPECT_EQ(calls.at(0), "variant,seed,step,callee,caller,calls");
+  // Without options in the behaviour, the behaviour invokes none.
+  for (const std::string& line : calls) {
+    if (line.starts_with("no-behavior-options,") && line.find(",behavior,") != std::string::npos) {
+      EXPECT_TRUE(line.ends_with(",behavior,0")) << line;
+    }
+  }
+}
+
 TEST_F(e2e, SameManifestTwiceAndAnyJobCountGiveIdenticalFiles) {
-  ASSERT_EQ(host("run " + data("gridworld-small.json") + " --no-plot --jobs 1 --out '" + out("j1").string() + "'").status, 0);
-  ASSERT_EQ(host("run " + data("gridworld-small.json") + " --no-plot --jobs 2 --out '" + out("j2").string() + "'").status, 0);
-  ASSERT_EQ(host("run " + data("gridworld-small.json") + " --no-plot --jobs 2 --out '" + out("again").string() + "'").status, 0);
+  ASSERT_EQ(
+      host("run " + data("gridworld-small.json") + " --no-plot --jobs 1 --out '" + out("j1").string() + "'").status, 0);
+  ASSERT_EQ(
+      host("run " + data("gridworld-small.json") + " --no-plot --jobs 2 --out '" + out("j2").string() + "'").status, 0);
+  ASSERT_EQ(
+      host("run " + data("gridworld-small.json") + " --no-plot --jobs 2 --out '" + out("again").string() + "'").status,
+      0);
   for (const char* f : deterministic_files) {
     const std::string reference = read(out("j1") / f);
     EXPECT_FALSE(reference.empty()) << f;
@@ -116,7 +155,10 @@ TEST_F(e2e, SameManifestTwiceAndAnyJobCountGiveIdenticalFiles) {
 
 TEST_F(e2e, DifferentRootSeedsGiveDifferentTrajectories) {
   ASSERT_EQ(host("run " + data("gridworld-small.json") + " --no-plot --out '" + out("s7").string() + "'").status, 0);
-  ASSERT_EQ(host("run " + data("gridworld-small.json") + " --no-plot --set /seeds/root=8 --out '" + out("s8").string() + "'").status, 0);
+  ASSERT_EQ(
+      host("run " + data("gridworld-small.json") + " --no-plot --set /seeds/root=8 --out '" + out("s8").string() + "'")
+          .status,
+      0);
   EXPECT_NE(read(out("s7") / "episodes.csv"), read(out("s8") / "episodes.csv"));
 }
 
@@ -131,18 +173,25 @@ TEST_F(e2e, SetOverridesAValueAndSeedsOverridesTheCount) {
 }
 
 TEST_F(e2e, RefusesToOverwriteANonEmptyRunDirectoryWithoutForce) {
-  ASSERT_EQ(host("run " + data("gridworld-small.json") + " --no-plot --seeds 1 --out '" + out("x").string() + "'").status, 0);
-  const auto again = host("run " + data("gridworld-small.json") + " --no-plot --seeds 1 --out '" + out("x").string() + "'");
+  ASSERT_EQ(
+      host("run " + data("gridworld-small.json") + " --no-plot --seeds 1 --out '" + out("x").string() + "'").status, 0);
+  const auto again =
+      host("run " + data("gridworld-small.json") + " --no-plot --seeds 1 --out '" + out("x").string() + "'");
   EXPECT_EQ(again.status, 2);
   EXPECT_NE(again.output.find("[imrl.run.output_exists]"), std::string::npos) << again.output;
-  EXPECT_EQ(host("run " + data("gridworld-small.json") + " --no-plot --seeds 1 --force --out '" + out("x").string() + "'").status, 0);
+  EXPECT_EQ(
+      host("run " + data("gridworld-small.json") + " --no-plot --seeds 1 --force --out '" + out("x").string() + "'")
+          .status,
+      0);
 }
 
 TEST_F(e2e, ValidateReportsABadParameterWithPointerLineAndSuggestion) {
   const auto r = host("validate " + data("bad-param.json"));
   EXPECT_EQ(r.status, 2);
-  EXPECT_NE(r.output.find("bad-param.json:5: /learner/params/alpah: unknown parameter of imrl/q-learning-v1; did you mean 'alpha'?"),
-            std::string::npos)
+  EXPECT_NE(
+      r.output.find(
+          "bad-param.json:5: /learner/params/alpah: unknown parameter of imrl/q-learning-v1; did you mean 'alpha'?"),
+      std::string::npos)
       << r.output;
   const auto ok = host("validate " + data("gridworld-small.json"));
   EXPECT_EQ(ok.status, 0) << ok.output;
@@ -157,7 +206,8 @@ TEST_F(e2e, PluginsListsTheInTreePluginsAsJson) {
   for (const auto& p : list) {
     ids.push_back(p.at("id"));
     EXPECT_EQ(p.at("status"), "ok") << p.dump();
-    for (const char* key : {"kind", "version", "summary", "path"}) EXPECT_TRUE(p.contains(key)) << key;
+    for (const char* key : {"kind", "version", "summary", "path"})
+      EXPECT_TRUE(p.contains(key)) << key;
   }
   for (const char* id : {"imrl/gridworld-v1", "imrl/q-learning-v1", "imrl/none-v1", "imrl/count-novelty-v1"}) {
     EXPECT_NE(std::find(ids.begin(), ids.end(), id), ids.end()) << id;
