@@ -476,6 +476,60 @@ class outputs_test(unittest.TestCase):
         self.assertEqual(report["baseline"], "better")
 
 
+class option_use_test(unittest.TestCase):
+    """The option-use group, from learner.csv and learner_options.csv: the last report of each run
+    counts; a variant whose learner has no options (empty cells) has no value."""
+
+    @classmethod
+    def setUpClass(cls):
+        cls.temporary = tempfile.TemporaryDirectory()
+        cls.run_dir = os.path.join(cls.temporary.name, "run")
+        make_run_dir(cls.run_dir)
+        scalars, options = [], []
+        for seed in SEEDS:
+            # An earlier report, whose counts must not count.
+            scalars.append(("base", seed, 500, 100, 9, 500))
+            options.append(("base", seed, 500, "light_on", 90, 90))
+            # The last: base chose light_on on (seed + 1) of 100 decisions and ran inside it
+            # 10 x (seed + 1) of 1000 steps; "better" formed the bell's option only, never used.
+            scalars.append(("base", seed, STEPS, 100, 40, STEPS))
+            options.append(("base", seed, STEPS, "light_on", seed + 1, 10 * (seed + 1)))
+            scalars.append(("better", seed, STEPS, 400, 40, STEPS))
+            options.append(("better", seed, STEPS, "bell", 0, 0))
+            scalars.append(("worse", seed, STEPS, "", "", ""))
+        write_csv(os.path.join(cls.run_dir, "learner.csv"),
+                  ("variant", "seed", "step", "decisions", "episodes", "steps"), scalars)
+        write_csv(os.path.join(cls.run_dir, "learner_options.csv"),
+                  ("variant", "seed", "step", "event", "invocations", "steps_executed"), options)
+        cls.result = run_compare(cls.run_dir)
+        cls.report = read_json(os.path.join(cls.run_dir, "comparison.json"))
+
+    @classmethod
+    def tearDownClass(cls):
+        cls.temporary.cleanup()
+
+    def values(self, key, variant):
+        return metric_of(self.report, "option-use", key)["variants"][variant]["values"]
+
+    def test_shares_of_decisions_and_steps_come_from_the_last_report(self):
+        self.assertEqual(self.result.returncode, 0, self.result.stderr)
+        numpy.testing.assert_allclose(self.values("light_on-chosen", "base"),
+                                      [0.01, 0.02, 0.03, 0.04, 0.05], rtol=0, atol=1e-12)
+        numpy.testing.assert_allclose(self.values("light_on-inside", "base"),
+                                      [0.01, 0.02, 0.03, 0.04, 0.05], rtol=0, atol=1e-12)
+
+    def test_an_option_not_formed_counts_zero_and_a_learner_without_options_has_no_value(self):
+        self.assertEqual(self.values("light_on-chosen", "better"), [0.0] * len(SEEDS))
+        self.assertEqual(self.values("bell-inside", "base"), [0.0] * len(SEEDS))
+        self.assertNotIn("worse", metric_of(self.report, "option-use", "bell-chosen")["variants"])
+
+    def test_the_group_has_no_direction_and_a_figure(self):
+        group = group_of(self.report, "option-use")
+        self.assertIsNone(group["better"])
+        self.assertTrue(os.path.exists(os.path.join(self.run_dir, "figures",
+                                                    "compare-option-use.svg")))
+
+
 class errors_test(unittest.TestCase):
     def setUp(self):
         self.temporary = tempfile.TemporaryDirectory()
