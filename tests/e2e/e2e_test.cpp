@@ -26,8 +26,7 @@ command_result host(const std::string& args) {
   if (pipe == nullptr) return {-1, "popen failed"};
   std::string out;
   std::array<char, 4096> buf{};
-  for (std::size_t n; (n = std::fread(buf.data(), 1, buf.size(), pipe)) > 0;)
-    out.append(buf.data(), n);
+  for (std::size_t n; (n = std::fread(buf.data(), 1, buf.size(), pipe)) > 0;) out.append(buf.data(), n);
   const int raw = ::pclose(pipe);
   return {WIFEXITED(raw) ? WEXITSTATUS(raw) : -1, out};
 }
@@ -68,8 +67,7 @@ nlohmann::json resolved_without_output(const fs::path& dir) {
 TEST_F(e2e, RunWritesEveryFileWithTheContractColumns) {
   const auto r = host("run " + data("gridworld-small.json") + " --no-plot --jobs 2 --out '" + out("a").string() + "'");
   ASSERT_EQ(r.status, 0) << r.output;
-  for (const char* f : deterministic_files)
-    EXPECT_TRUE(fs::exists(out("a") / f)) << f;
+  for (const char* f : deterministic_files) EXPECT_TRUE(fs::exists(out("a") / f)) << f;
   EXPECT_TRUE(fs::exists(out("a") / "manifest.resolved.json"));
   EXPECT_TRUE(fs::exists(out("a") / "provenance.json"));
   EXPECT_TRUE(fs::exists(out("a") / "runs.csv"));
@@ -137,13 +135,9 @@ TEST_F(e2e, TheOptionsLearnersReportGoesToTidyFilesAfterEveryEvaluationAndAtTheE
 }
 
 TEST_F(e2e, SameManifestTwiceAndAnyJobCountGiveIdenticalFiles) {
-  ASSERT_EQ(
-      host("run " + data("gridworld-small.json") + " --no-plot --jobs 1 --out '" + out("j1").string() + "'").status, 0);
-  ASSERT_EQ(
-      host("run " + data("gridworld-small.json") + " --no-plot --jobs 2 --out '" + out("j2").string() + "'").status, 0);
-  ASSERT_EQ(
-      host("run " + data("gridworld-small.json") + " --no-plot --jobs 2 --out '" + out("again").string() + "'").status,
-      0);
+  ASSERT_EQ(host("run " + data("gridworld-small.json") + " --no-plot --jobs 1 --out '" + out("j1").string() + "'").status, 0);
+  ASSERT_EQ(host("run " + data("gridworld-small.json") + " --no-plot --jobs 2 --out '" + out("j2").string() + "'").status, 0);
+  ASSERT_EQ(host("run " + data("gridworld-small.json") + " --no-plot --jobs 2 --out '" + out("again").string() + "'").status, 0);
   for (const char* f : deterministic_files) {
     const std::string reference = read(out("j1") / f);
     EXPECT_FALSE(reference.empty()) << f;
@@ -155,10 +149,7 @@ TEST_F(e2e, SameManifestTwiceAndAnyJobCountGiveIdenticalFiles) {
 
 TEST_F(e2e, DifferentRootSeedsGiveDifferentTrajectories) {
   ASSERT_EQ(host("run " + data("gridworld-small.json") + " --no-plot --out '" + out("s7").string() + "'").status, 0);
-  ASSERT_EQ(
-      host("run " + data("gridworld-small.json") + " --no-plot --set /seeds/root=8 --out '" + out("s8").string() + "'")
-          .status,
-      0);
+  ASSERT_EQ(host("run " + data("gridworld-small.json") + " --no-plot --set /seeds/root=8 --out '" + out("s8").string() + "'").status, 0);
   EXPECT_NE(read(out("s7") / "episodes.csv"), read(out("s8") / "episodes.csv"));
 }
 
@@ -173,25 +164,18 @@ TEST_F(e2e, SetOverridesAValueAndSeedsOverridesTheCount) {
 }
 
 TEST_F(e2e, RefusesToOverwriteANonEmptyRunDirectoryWithoutForce) {
-  ASSERT_EQ(
-      host("run " + data("gridworld-small.json") + " --no-plot --seeds 1 --out '" + out("x").string() + "'").status, 0);
-  const auto again =
-      host("run " + data("gridworld-small.json") + " --no-plot --seeds 1 --out '" + out("x").string() + "'");
+  ASSERT_EQ(host("run " + data("gridworld-small.json") + " --no-plot --seeds 1 --out '" + out("x").string() + "'").status, 0);
+  const auto again = host("run " + data("gridworld-small.json") + " --no-plot --seeds 1 --out '" + out("x").string() + "'");
   EXPECT_EQ(again.status, 2);
   EXPECT_NE(again.output.find("[imrl.run.output_exists]"), std::string::npos) << again.output;
-  EXPECT_EQ(
-      host("run " + data("gridworld-small.json") + " --no-plot --seeds 1 --force --out '" + out("x").string() + "'")
-          .status,
-      0);
+  EXPECT_EQ(host("run " + data("gridworld-small.json") + " --no-plot --seeds 1 --force --out '" + out("x").string() + "'").status, 0);
 }
 
 TEST_F(e2e, ValidateReportsABadParameterWithPointerLineAndSuggestion) {
   const auto r = host("validate " + data("bad-param.json"));
   EXPECT_EQ(r.status, 2);
-  EXPECT_NE(
-      r.output.find(
-          "bad-param.json:5: /learner/params/alpah: unknown parameter of imrl/q-learning-v1; did you mean 'alpha'?"),
-      std::string::npos)
+  EXPECT_NE(r.output.find("bad-param.json:5: /learner/params/alpah: unknown parameter of imrl/q-learning-v1; did you mean 'alpha'?"),
+            std::string::npos)
       << r.output;
   const auto ok = host("validate " + data("gridworld-small.json"));
   EXPECT_EQ(ok.status, 0) << ok.output;
@@ -206,8 +190,7 @@ TEST_F(e2e, PluginsListsTheInTreePluginsAsJson) {
   for (const auto& p : list) {
     ids.push_back(p.at("id"));
     EXPECT_EQ(p.at("status"), "ok") << p.dump();
-    for (const char* key : {"kind", "version", "summary", "path"})
-      EXPECT_TRUE(p.contains(key)) << key;
+    for (const char* key : {"kind", "version", "summary", "path"}) EXPECT_TRUE(p.contains(key)) << key;
   }
   for (const char* id : {"imrl/gridworld-v1", "imrl/q-learning-v1", "imrl/none-v1", "imrl/count-novelty-v1"}) {
     EXPECT_NE(std::find(ids.begin(), ids.end(), id), ids.end()) << id;

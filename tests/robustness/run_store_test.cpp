@@ -43,8 +43,7 @@ void expect_identical(const run_result& a, const run_result& b) {
   }
   EXPECT_EQ(a.signal_count, b.signal_count);
   ASSERT_EQ(a.intrinsic_raw.size(), b.intrinsic_raw.size());
-  for (std::size_t i = 0; i < a.intrinsic_raw.size(); ++i)
-    EXPECT_TRUE(same_bits(a.intrinsic_raw[i], b.intrinsic_raw[i]));
+  for (std::size_t i = 0; i < a.intrinsic_raw.size(); ++i) EXPECT_TRUE(same_bits(a.intrinsic_raw[i], b.intrinsic_raw[i]));
   ASSERT_EQ(a.evaluation.size(), b.evaluation.size());
   for (std::size_t i = 0; i < a.evaluation.size(); ++i) {
     EXPECT_EQ(a.evaluation[i].step, b.evaluation[i].step);
@@ -208,27 +207,22 @@ TEST_F(RunStore, StartingOverRemovesTheEarlierSweepAndNothingElse) {
     r.seed = 0;
     first.save(m, r);
   }
-  for (const char* file : run_directory_files)
-    write_file(dir / file, "old\n");
-  const std::vector<fs::path> earlier{dir / "comparison.md",
-                                      dir / "comparison.json",
+  for (const char* file : run_directory_files) write_file(dir / file, "old\n");
+  const std::vector<fs::path> earlier{dir / "comparison.md", dir / "comparison.json",
                                       dir / "figures" / "fig3-steps-to-event.png",
                                       dir / "figures" / "compare-occupancy-station.svg",
                                       dir / "learner.csv",
                                       dir / "learner_options.csv",
                                       dir / ".summary.json.tmp-4242-0"};
   fs::create_directories(dir / "figures");
-  for (const fs::path& file : earlier)
-    write_file(file, "old\n");
+  for (const fs::path& file : earlier) write_file(file, "old\n");
   write_file(dir / "notes.txt", "mine\n");
   write_file(dir / "learner_notes.txt", "mine\n");
   write_file(dir / "figures" / "sketch.png", "mine\n");
   const run_store again = run_store::create(dir, m, "c", "t");
   EXPECT_EQ(run_store::saved_runs(dir), 0U);
-  for (const char* file : run_directory_files)
-    EXPECT_FALSE(fs::exists(dir / file)) << file;
-  for (const fs::path& file : earlier)
-    EXPECT_FALSE(fs::exists(file)) << file;
+  for (const char* file : run_directory_files) EXPECT_FALSE(fs::exists(dir / file)) << file;
+  for (const fs::path& file : earlier) EXPECT_FALSE(fs::exists(file)) << file;
   EXPECT_EQ(read_file(dir / "notes.txt"), "mine\n");
   EXPECT_EQ(read_file(dir / "learner_notes.txt"), "mine\n");
   EXPECT_EQ(read_file(dir / "figures" / "sketch.png"), "mine\n");
@@ -286,8 +280,7 @@ TEST_F(RunStore, ResumeRefusesAnotherManifestNamingEachValue) {
   more_seeds["seeds"] = {{"list", {0, 1, 5}}, {"root", 11}};
   const std::string seeds = resume_failure(dir, resolve_linked(more_seeds, dir));
   EXPECT_NE(seeds.find("/seeds/count: 2 in the run directory, absent in this manifest"), std::string::npos) << seeds;
-  EXPECT_NE(seeds.find("/seeds/list: absent in the run directory, [0,1,5] in this manifest"), std::string::npos)
-      << seeds;
+  EXPECT_NE(seeds.find("/seeds/list: absent in the run directory, [0,1,5] in this manifest"), std::string::npos) << seeds;
 }
 
 TEST_F(RunStore, ResumeRefusesAPluginWhoseFileChanged) {

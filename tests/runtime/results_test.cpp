@@ -25,19 +25,16 @@ TEST(Sha256, MatchesTheStandardTestVectors) {
 
 TEST(AcquisitionStep, IsTheFirstEvaluationFromWhichEightOfTenAreAchieved) {
   std::vector<std::int64_t> at;
-  for (int i = 1; i <= 20; ++i)
-    at.push_back(250 * i);
+  for (int i = 1; i <= 20; ++i) at.push_back(250 * i);
   // Achieved at evaluation 2 once, then from evaluation 5 on with two misses in its window.
   std::vector<bool> achieved(20, false);
   achieved[1] = true;
-  for (int i = 4; i < 20; ++i)
-    achieved[i] = true;
+  for (int i = 4; i < 20; ++i) achieved[i] = true;
   achieved[6] = achieved[9] = false;
   EXPECT_EQ(acquisition_step(achieved, at), 250 * 5);
   // Three misses in every window that starts at an achieved evaluation: never acquired.
   std::vector<bool> sparse(20, false);
-  for (int i = 0; i < 20; i += 3)
-    sparse[i] = true;
+  for (int i = 0; i < 20; i += 3) sparse[i] = true;
   EXPECT_EQ(acquisition_step(sparse, at), -1);
 }
 

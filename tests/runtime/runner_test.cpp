@@ -16,8 +16,7 @@ using namespace imrl::runtime;
 
 nlohmann::json defaults_of(const plugin_descriptor& d) {
   nlohmann::json params = nlohmann::json::object();
-  for (const param_spec& p : d.params)
-    params[p.name] = nlohmann::json::parse(p.default_json);
+  for (const param_spec& p : d.params) params[p.name] = nlohmann::json::parse(p.default_json);
   return params;
 }
 
@@ -47,8 +46,7 @@ bool same_training(const run_result& a, const run_result& b) {
   if (a.episodes.size() != b.episodes.size() || a.intrinsic.size() != b.intrinsic.size()) return false;
   for (std::size_t i = 0; i < a.episodes.size(); ++i) {
     const episode_row &x = a.episodes[i], &y = b.episodes[i];
-    if (x.start_step != y.start_step || x.steps != y.steps || x.return_ext != y.return_ext ||
-        x.return_int != y.return_int)
+    if (x.start_step != y.start_step || x.steps != y.steps || x.return_ext != y.return_ext || x.return_int != y.return_int)
       return false;
   }
   for (std::size_t i = 0; i < a.intrinsic.size(); ++i) {
@@ -123,8 +121,8 @@ private:
 };
 
 const plugin_descriptor& faulty_descriptor() {
-  static const param_spec params[] = {
-      {"mode", param_type::string, "\"throw\"", -unbounded, unbounded, "throw|nan", "", "how to fail at step 42"}};
+  static const param_spec params[] = {{"mode", param_type::string, "\"throw\"", -unbounded, unbounded, "throw|nan", "",
+                                       "how to fail at step 42"}};
   static const plugin_descriptor d = [] {
     plugin_descriptor p;
     p.kind = plugin_kind::environment;
