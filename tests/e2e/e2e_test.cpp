@@ -10,6 +10,7 @@
 #include <iterator>
 #include <sstream>
 #include <string>
+#include <vector>
 
 namespace fs = std::filesystem;
 
@@ -55,7 +56,8 @@ protected:
 
 // Everything but provenance.json (timestamps) and runs.csv (wall times), which must not depend on
 // the number of threads or on the run; manifest.resolved.json also records the run directory.
-const std::array<const char*, 4> deterministic_files{"episodes.csv", "intrinsic.csv", "evaluation.csv", "summary.json"};
+const std::array<const char*, 5> deterministic_files{"episodes.csv", "intrinsic.csv", "evaluation.csv", "summary.json",
+                                                     "learner.csv"};
 
 nlohmann::json resolved_without_output(const fs::path& dir) {
   auto j = nlohmann::json::parse(read(dir / "manifest.resolved.json"));
@@ -100,6 +102,37 @@ TEST_F(e2e, RunWritesEveryFileWithTheContractColumns) {
   EXPECT_EQ(provenance.at("root_seed"), 7);
   ASSERT_EQ(provenance.at("plugins").size(), 3U);
   EXPECT_EQ(provenance.at("plugins")[0].at("sha256").get<std::string>().size(), 64U);
+}
+
+TEST_F(e2e, TheOptionsLearnersReportGoesToTidyFilesAfterEveryEvaluationAndAtTheEnd) {
+  const std::string manifest = std::string(IMRL_E2E_DATA) + "/../../../manifests/hierarchy.json";
+  const auto r = host("run '" + manifest + "' --seeds 1 --set /steps=1100 --no-plot --out '" + out("h").string() + "'");
+  ASSERT_EQ(r.status, 0) << r.output;
+  const auto lines = [&](const char* f) {
+    std::istringstream in(read(out("h") / f));
+    std::vector<std::string> all;
+    for (std::string line; std::getline(in, line);)
+      all.push_back(line);
+    return all;
+  };
+  // 4 variants x 1 seed x (4 evaluations, at 250 .. 1,000, and the end, 1,100).
+  const auto learner = lines("learner.csv");
+  ASSERT_EQ(learner.size(), 1U + 4 * 5);
+  EXPECT_EQ(learner[0], "variant,seed,step,decisions,episodes,option_count,steps");
+  EXPECT_EQ(learner[5].substr(0, 17), "intrinsic-reward-");
+  EXPECT_NE(learner[5].find(",0,1100,"), std::string::npos) << learner[5];
+  const auto options = lines("learner_options.csv");
+  EXPECT_EQ(options.at(0), "variant,seed,step,calls,created_at_step,event,event_id,initiation_set_size,invocations,"
+                           "model_updates,steps_executed,termination_states");
+  EXPECT_GT(options.size(), 1U);
+  const auto calls = lines("learner_option_calls.csv");
+  EXPECT_EQ(calls.at(0), "variant,seed,step,callee,caller,calls");
+  // Without options in the behaviour, the behaviour invokes none.
+  for (const std::string& line : calls) {
+    if (line.starts_with("no-behavior-options,") && line.find(",behavior,") != std::string::npos) {
+      EXPECT_TRUE(line.ends_with(",behavior,0")) << line;
+    }
+  }
 }
 
 TEST_F(e2e, SameManifestTwiceAndAnyJobCountGiveIdenticalFiles) {
