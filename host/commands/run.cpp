@@ -235,6 +235,8 @@ int run(const run_options& o, const std::string& command_line) {
   if (plotted == exit_ok && !o.no_plot && m.variants.size() > 1) plotted = compare_variants(m.output, "");
   // The result itself, from the files just written: what `imrl summary` prints again.
   fmt::print("{}", runtime::format_digest(runtime::read_results_digest(m.output)));
+  // Before any line on stderr, so that a terminal or a log shows them in this order.
+  std::fflush(stdout);
   const auto failed = static_cast<std::size_t>(
       std::count_if(results.begin(), results.end(), [](const runtime::run_result& r) { return !r.ok; }));
   if (failed > 0) {

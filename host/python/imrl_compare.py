@@ -539,7 +539,6 @@ def draw_group(context, group, results, folder):
                  f"IQM over seeds and 95% bootstrap confidence interval{better}", fontsize=10.5)
     plot.place_legend(ax, extra_handles)
     plot.write_figure(fig, folder, f"compare-{group.key}")
-    return f"compare-{group.key}"
 
 
 def compare_run(run_dir, baseline, resamples, bootstrap_seed):
@@ -593,7 +592,8 @@ def compare_run(run_dir, baseline, resamples, bootstrap_seed):
     os.makedirs(figures, exist_ok=True)
     plt.rcParams["svg.hashsalt"] = "imrl"  # stable element ids, so reruns give identical SVGs
     plt.rcParams["svg.fonttype"] = "none"  # text stays text: searchable and editable
-    drawn = {draw_group(context, group, results, figures) for group in groups}
+    plot.draw_all([(draw_group, (context, group, results, figures)) for group in groups])
+    drawn = {f"compare-{group.key}" for group in groups}
     # A figure of an earlier comparison whose metric group is gone now would contradict the report.
     for name in sorted(os.listdir(figures)):
         stem, extension = os.path.splitext(name)

@@ -118,8 +118,10 @@ def read_frame(path, columns, numeric):
                           f"expected a header starting {','.join(columns)}")
     types = {name: float if name in numeric else "category" for name in columns}
     try:
+        # round_trip: every number as Python's float() reads it, bit for bit (pandas' default
+        # parser is off in the last bits), at the same speed.
         frame = pd.read_csv(path, usecols=list(columns), dtype=types, keep_default_na=False,
-                            engine="c")
+                            engine="c", float_precision="round_trip")
     except ValueError:
         frame = None  # a value that is not a number: found and named below
     if frame is None or frame[[name for name in columns if name in numeric]].isna().any().any():

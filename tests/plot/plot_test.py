@@ -299,8 +299,16 @@ class internals_test(unittest.TestCase):
         with tempfile.TemporaryDirectory() as temporary:
             run_dir = os.path.join(temporary, "run")
             make_run_dir(run_dir, ["base", "short"], {"count": 3, "root": 11}, [0, 1, 2])
-            with open(os.path.join(run_dir, "intrinsic.csv"), newline="", encoding="utf-8") as f:
+            # Rewards written with 17 significant digits, as the host writes them.
+            path = os.path.join(run_dir, "intrinsic.csv")
+            with open(path, newline="", encoding="utf-8") as f:
                 rows = list(csv.DictReader(f))
+            for row in rows:
+                row["reward"] = repr(float(row["reward"]) / 3 + 0.1)
+            with open(path, "w", newline="", encoding="utf-8") as f:
+                writer = csv.DictWriter(f, fieldnames=list(rows[0]))
+                writer.writeheader()
+                writer.writerows(rows)
             for variant in ("base", "short"):
                 expected = {}
                 for row in rows:

@@ -171,6 +171,27 @@ TEST_F(RunStore, SavesLoadsAndCountsRecords) {
     EXPECT_EQ(item.path().filename().string().find(".tmp"), std::string::npos) << item.path();
 }
 
+TEST_F(RunStore, SavesEachRecordPackedAndReadsItBackBitForBit) {
+  const fs::path dir = root_ / "run";
+  const imrl::runtime::manifest m = resolve_linked(faulty_manifest(nlohmann::json::object()), dir);
+  const run_store store = run_store::create(dir, m, "c", "t");
+  run_result trained = run_one(m.variants[0], m.root_seed, 0);
+  ASSERT_TRUE(trained.ok) << trained.error;
+  store.save(m, trained);
+  const std::string saved = read_file(dir / ".imrl" / "runs" / "base" / "0.run");
+  const std::string record = encode_run(trained, "base");
+  EXPECT_TRUE(saved.starts_with("imrl-rz1"));
+  EXPECT_EQ(saved, imrl::runtime::pack_record(record));
+  EXPECT_LT(saved.size(), record.size() / 4) << "a trained run's record packs to a fraction of its size";
+  const auto loaded = store.load(m, 0, 0);
+  ASSERT_TRUE(loaded.has_value());
+  expect_identical(*loaded, trained);
+  // Packed bytes that are damaged are refused, whichever byte it is.
+  std::string flipped = saved;
+  flipped[saved.size() / 2] = static_cast<char>(flipped[saved.size() / 2] ^ 0x10);
+  EXPECT_THROW(static_cast<void>(decode_run(flipped, "base", 0)), std::runtime_error);
+}
+
 TEST_F(RunStore, ADamagedRecordIsAnErrorNamingItsFile) {
   const fs::path dir = root_ / "run";
   const imrl::runtime::manifest m = resolve_linked(faulty_manifest(nlohmann::json::object()), dir);
@@ -186,8 +207,8 @@ TEST_F(RunStore, ADamagedRecordIsAnErrorNamingItsFile) {
   } catch (const user_error& e) {
     EXPECT_EQ(e.id(), "run.damaged_record");
     EXPECT_EQ(std::string(e.what()), "[imrl.run.damaged_record] the record of variant base seed 0 (" + record.string() +
-                                         ") cannot be read back: its checksum does not match its contents; delete "
-                                         "it, and --resume runs that run again");
+                                         ") cannot be read back: its packed contents are damaged; delete it, and "
+                                         "--resume runs that run again");
   }
 }
 
