@@ -697,21 +697,15 @@ void apply_override(json& doc, std::string_view assignment) {
   *node = std::move(value);
 }
 
-manifest resolve_manifest(const json& doc, const manifest_source& source, plugin_resolver& resolver) {
-  const manifest_checker check(source);
-  if (!doc.is_object()) {
-    check.part([&] {
-      check.fail("manifest.type", json_pointer(),
-                 fmt::format("expected the manifest to be an object, found {}", describe_value(doc)));
-    });
-    check.report();
-  }
+namespace {
+
+/// Every part of the manifest `doc` into `m` and `resolved`, each error recorded by `check`.
+void resolve_parts(const json& doc, const manifest_source& source, plugin_resolver& resolver,
+                   const manifest_checker& check, manifest& m, json& resolved) {
   check.check_keys(doc, json_pointer(), top_level_keys, "unknown top-level key");
 
   // Each top-level key is checked even when another failed, so that one pass reports every error
   // (check.report() at the end); a part that needs another's result is skipped when it failed.
-  manifest m;
-  json resolved = json::object();
   check.part([&] { m.name = resolve_name(doc, check); });
   resolved["name"] = m.name;
   check.part([&] { resolved["description"] = optional_string(doc, "description", "", false, check); });
@@ -784,6 +778,24 @@ manifest resolve_manifest(const json& doc, const manifest_source& source, plugin
     m.baseline = resolve_baseline(doc, runnable, check);
     resolved["baseline"] = m.baseline;
   });
+}
+
+} // namespace
+
+manifest resolve_manifest(const json& doc, const manifest_source& source, plugin_resolver& resolver) {
+  const manifest_checker check(source);
+  if (!doc.is_object()) {
+    check.part([&] {
+      check.fail("manifest.type", json_pointer(),
+                 fmt::format("expected the manifest to be an object, found {}", describe_value(doc)));
+    });
+    check.report();
+  }
+  manifest m;
+  json resolved = json::object();
+  // A check that fails outside any part of its own abandons the rest; the errors found so far are
+  // still reported.
+  check.part([&] { resolve_parts(doc, source, resolver, check, m, resolved); });
   check.report();
   m.resolved = std::move(resolved);
   return m;

@@ -59,14 +59,16 @@ std::string table(const std::vector<std::vector<std::string>>& rows) {
   std::vector<std::size_t> widths;
   for (const auto& row : rows) {
     widths.resize(std::max(widths.size(), row.size()));
-    for (std::size_t i = 0; i < row.size(); ++i) widths[i] = std::max(widths[i], row[i].size());
+    for (std::size_t i = 0; i < row.size(); ++i)
+      widths[i] = std::max(widths[i], row[i].size());
   }
   std::string out;
   for (const auto& row : rows) {
     std::string line = "  ";
     for (std::size_t i = 0; i < row.size(); ++i)
       line += i + 1 < row.size() ? fmt::format("{:<{}}  ", row[i], widths[i]) : row[i];
-    while (line.ends_with(' ')) line.pop_back();
+    while (line.ends_with(' '))
+      line.pop_back();
     out += line + "\n";
   }
   return out;
@@ -103,9 +105,12 @@ json headline(const json& comparison) {
       }
     }
   }
-  return {{"baseline", member(comparison, "baseline")}, {"group", member(group, "id")},
-          {"title", member(group, "title")},            {"unit", member(group, "unit")},
-          {"better", member(group, "better")},          {"rows", rows}};
+  return {{"baseline", member(comparison, "baseline")},
+          {"group", member(group, "id")},
+          {"title", member(group, "title")},
+          {"unit", member(group, "unit")},
+          {"better", member(group, "better")},
+          {"rows", rows}};
 }
 
 } // namespace
@@ -116,7 +121,8 @@ json results_digest(const json& summary, const json& comparison, const std::stri
   std::size_t seeds = 0;
   if (variants.is_object()) {
     for (const auto& [variant, entry] : variants.items()) {
-      const std::size_t runs = member(entry, "runs").is_number_unsigned() ? member(entry, "runs").get<std::size_t>() : 0;
+      const std::size_t runs =
+          member(entry, "runs").is_number_unsigned() ? member(entry, "runs").get<std::size_t>() : 0;
       seeds = std::max(seeds, runs);
       const json& by_event = member(entry, "events");
       if (!by_event.is_object()) continue;
@@ -124,16 +130,17 @@ json results_digest(const json& summary, const json& comparison, const std::stri
         const json& acquisition = member(e, "acquisition_step");
         const json& final = member(e, "final");
         const json& acquired = member(acquisition, "acquired");
-        events.push_back({{"variant", variant},
-                          {"event", event},
-                          {"seeds", runs},
-                          {"never", acquired.is_number_unsigned() ? json(runs - std::min(runs, acquired.get<std::size_t>()))
-                                                                  : json()},
-                          {"median", member(acquisition, "median")},
-                          {"q1", member(acquisition, "q1")},
-                          {"q3", member(acquisition, "q3")},
-                          {"final_rate", member(final, "achievement_rate")},
-                          {"final_median_steps", member(final, "median_steps")}});
+        events.push_back(
+            {{"variant", variant},
+             {"event", event},
+             {"seeds", runs},
+             {"never",
+              acquired.is_number_unsigned() ? json(runs - std::min(runs, acquired.get<std::size_t>())) : json()},
+             {"median", member(acquisition, "median")},
+             {"q1", member(acquisition, "q1")},
+             {"q3", member(acquisition, "q3")},
+             {"final_rate", member(final, "achievement_rate")},
+             {"final_median_steps", member(final, "median_steps")}});
       }
     }
   }
@@ -167,16 +174,14 @@ json read_results_digest(const fs::path& dir) {
 std::string format_digest(const json& digest) {
   std::string out;
   const json& acquisition = member(digest, "acquisition");
-  out += fmt::format("{}: {} variant(s) x {} seed(s), {} steps each\n", member(digest, "name").is_string()
-                                                                            ? member(digest, "name").get<std::string>()
-                                                                            : "?",
+  out += fmt::format("{}: {} variant(s) x {} seed(s), {} steps each\n",
+                     member(digest, "name").is_string() ? member(digest, "name").get<std::string>() : "?",
                      shown(member(digest, "variants")), shown(member(digest, "seeds")), shown(member(digest, "steps")));
   out += fmt::format("acquired at: the first evaluation from which the event is achieved in {} of {} evaluations "
                      "(median [q1, q3] over seeds; never: seeds that never acquired it); final: the last 20 "
                      "evaluations\n",
                      shown(member(acquisition, "needed")), shown(member(acquisition, "window")));
-  std::vector<std::vector<std::string>> rows{
-      {"variant", "event", "acquired at", "never", "final rate", "final steps"}};
+  std::vector<std::vector<std::string>> rows{{"variant", "event", "acquired at", "never", "final rate", "final steps"}};
   const json& events = member(digest, "events");
   for (const json& e : events.is_array() ? events : json::array()) {
     rows.push_back({member(e, "variant").get<std::string>(), label(member(e, "event").get<std::string>()),
@@ -191,9 +196,8 @@ std::string format_digest(const json& digest) {
   const json& comparison = member(digest, "comparison");
   if (comparison.is_object()) {
     const bool ranked = member(comparison, "better").is_string();
-    const std::string baseline = member(comparison, "baseline").is_string()
-                                     ? member(comparison, "baseline").get<std::string>()
-                                     : "the baseline";
+    const std::string baseline =
+        member(comparison, "baseline").is_string() ? member(comparison, "baseline").get<std::string>() : "the baseline";
     out += fmt::format("comparison.md, {}: IQM over seeds [95% CI]{}{}\n",
                        member(comparison, "title").is_string() ? member(comparison, "title").get<std::string>() : "",
                        ranked ? fmt::format(", P(beats {}) [95% CI]", baseline) : "",
@@ -204,11 +208,11 @@ std::string format_digest(const json& digest) {
     const int decimals = whole ? 0 : 2;
     for (const json& row : member(comparison, "rows")) {
       const json& ci = member(row, "ci");
-      std::vector<std::string> cells{
-          member(row, "metric").is_string() ? member(row, "metric").get<std::string>() : "?",
-          member(row, "variant").get<std::string>(),
-          shown(member(row, "iqm"), decimals) +
-              (ci.is_array() && ci.size() == 2 ? interval(ci[0], ci[1], decimals) : std::string())};
+      std::vector<std::string> cells{member(row, "metric").is_string() ? member(row, "metric").get<std::string>() : "?",
+                                     member(row, "variant").get<std::string>(),
+                                     shown(member(row, "iqm"), decimals) + (ci.is_array() && ci.size() == 2
+                                                                                ? interval(ci[0], ci[1], decimals)
+                                                                                : std::string())};
       if (ranked) {
         const json& p_ci = member(row, "p_ci");
         cells.push_back(member(row, "variant") == member(comparison, "baseline")
