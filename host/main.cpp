@@ -19,8 +19,8 @@ int main(int argc, char** argv) {
   for (int i = 0; i < argc; ++i) command_line += (i ? " " : "") + std::string(argv[i]);
   const std::vector<command_action> commands{add_run_command(app, command_line), add_validate_command(app),
                                              add_plugins_command(app), add_describe_command(app),
-                                             add_plot_command(app), add_compare_command(app), add_summary_command(app), add_check_command(app),
-                                             add_new_command(app)};
+                                             add_plot_command(app), add_compare_command(app), add_check_command(app),
+                                             add_new_command(app), add_summary_command(app)};
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

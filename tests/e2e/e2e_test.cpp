@@ -161,9 +161,10 @@ TEST_F(e2e, ValidateAndRunReportEveryErrorInOnePass) {
     EXPECT_NE(r.output.find("imrl: [imrl.manifest.range] " + file + ":3: /environment/params/size: 400 is outside"),
               std::string::npos)
         << r.output;
-    EXPECT_NE(r.output.find("imrl: [imrl.manifest.unknown_key] " + file +
-                            ":5: /learner/params/alpah: unknown parameter of imrl/q-learning-v1; did you mean 'alpha'?"),
-              std::string::npos)
+    EXPECT_NE(
+        r.output.find("imrl: [imrl.manifest.unknown_key] " + file +
+                      ":5: /learner/params/alpah: unknown parameter of imrl/q-learning-v1; did you mean 'alpha'?"),
+        std::string::npos)
         << r.output;
     EXPECT_NE(r.output.find("imrl: " + file + ": 3 errors"), std::string::npos) << r.output;
     EXPECT_FALSE(fs::exists(out("never")));

@@ -825,7 +825,8 @@ std::vector<std::string> errors_of(const std::string& text, std::string* summary
     (void)resolve_text(text);
   } catch (const imrl::runtime::user_errors& e) {
     std::vector<std::string> lines;
-    for (const user_error& each : e.errors()) lines.emplace_back(each.what());
+    for (const user_error& each : e.errors())
+      lines.emplace_back(each.what());
     if (summary != nullptr) *summary = e.summary();
     return lines;
   } catch (const user_error& e) {
@@ -837,8 +838,8 @@ std::vector<std::string> errors_of(const std::string& text, std::string* summary
 } // namespace
 
 TEST(ManifestErrors, AMisspeltParameterAndAnOutOfRangeValueAreReportedTogether) {
-  const std::string text = edit(edit(valid_manifest, R"("alpha": 0.2)", R"("alpah": 0.2)"), R"("size": 7)",
-                                R"("size": 70)");
+  const std::string text =
+      edit(edit(valid_manifest, R"("alpha": 0.2)", R"("alpah": 0.2)"), R"("size": 7)", R"("size": 70)");
   std::string summary;
   const auto errors = errors_of(text, &summary);
   EXPECT_EQ(errors, (std::vector<std::string>{
@@ -859,8 +860,8 @@ TEST(ManifestErrors, EveryPartIsCheckedAndABaseErrorIsReportedOnceForAllVariants
   text = edit(text, R"("name": "gridworld-count")", R"("name": "", "colour": 1)");
   std::string summary;
   const auto errors = errors_of(text, &summary);
-  const std::vector<std::string> ids{"unknown_key", "type", "range", "range", "type", "range", "range", "choice",
-                                     "range"};
+  const std::vector<std::string> ids{"unknown_key", "type",  "range",  "range", "type",
+                                     "range",       "range", "choice", "range"};
   ASSERT_EQ(errors.size(), ids.size()) << ::testing::PrintToString(errors);
   for (std::size_t i = 0; i < ids.size(); ++i)
     EXPECT_TRUE(errors[i].starts_with("[imrl.manifest." + ids[i] + "]")) << i << ": " << errors[i];
@@ -873,13 +874,15 @@ TEST(ManifestErrors, EveryPartIsCheckedAndABaseErrorIsReportedOnceForAllVariants
   EXPECT_NE(errors[6].find("/evaluation/every"), std::string::npos) << errors[6];
   EXPECT_NE(errors[7].find("/evaluation/policy"), std::string::npos) << errors[7];
   EXPECT_NE(errors[8].find("/variants/fast/learner/params/alpha"), std::string::npos) << errors[8];
-  for (const auto& e : errors) EXPECT_EQ(e.find("(in variant"), std::string::npos) << e;
+  for (const auto& e : errors)
+    EXPECT_EQ(e.find("(in variant"), std::string::npos) << e;
   EXPECT_EQ(summary, "manifest.json: 9 errors");
 }
 
 TEST(ManifestErrors, StopsAfterTwentyErrorsSayingSo) {
   json doc = json::parse(valid_manifest);
-  for (int i = 0; i < 30; ++i) doc["learner"]["params"][std::string("unknown_") + (i < 10 ? "0" : "") + std::to_string(i)] = i;
+  for (int i = 0; i < 30; ++i)
+    doc["learner"]["params"][std::string("unknown_") + (i < 10 ? "0" : "") + std::to_string(i)] = i;
   std::string summary;
   const auto errors = errors_of(doc.dump(2), &summary);
   ASSERT_EQ(errors.size(), 20U);

@@ -383,10 +383,10 @@ json resolve_seeds(const json& doc, manifest& m, const manifest_checker& check) 
       const auto index = seed_index(list[i], where / "list" / i, check);
       const auto earlier = std::find(m.seeds.begin(), m.seeds.end(), index);
       if (earlier != m.seeds.end())
-        check.fail("manifest.duplicate", where / "list" / i,
-                   fmt::format("seed index {} appears twice (also at {})", index,
-                               (where / "list" / positions[static_cast<std::size_t>(earlier - m.seeds.begin())])
-                                   .to_string()));
+        check.fail(
+            "manifest.duplicate", where / "list" / i,
+            fmt::format("seed index {} appears twice (also at {})", index,
+                        (where / "list" / positions[static_cast<std::size_t>(earlier - m.seeds.begin())]).to_string()));
       m.seeds.push_back(index);
       positions.push_back(i);
     });
@@ -409,9 +409,9 @@ void check_variant(const std::string& name, const json& patch, const json_pointe
                    const std::vector<std::string>& changeable, const manifest_checker& check) {
   if (name == "base") check.fail("manifest.variant", at, "'base' names the base manifest and cannot name a variant");
   if (!valid_variant_name(name))
-    check.fail("manifest.variant", at,
-               fmt::format("a variant name uses letters, digits, '_', '.' and '-' (and is not . or ..), found \"{}\"",
-                           name));
+    check.fail(
+        "manifest.variant", at,
+        fmt::format("a variant name uses letters, digits, '_', '.' and '-' (and is not . or ..), found \"{}\"", name));
   if (!patch.is_object())
     check.fail("manifest.type", at,
                fmt::format("expected a merge patch over the base (an object), found {}", describe_value(patch)));
@@ -467,7 +467,8 @@ std::string resolve_name(const json& doc, const manifest_checker& check) {
     broken = "'..'";
   } else if (name.front() == '.') {
     broken = "a leading dot";
-  } else if (std::any_of(name.begin(), name.end(), [](char c) { return static_cast<unsigned char>(c) < 0x20 || c == 0x7f; })) {
+  } else if (std::any_of(name.begin(), name.end(),
+                         [](char c) { return static_cast<unsigned char>(c) < 0x20 || c == 0x7f; })) {
     broken = "a control character";
   }
   if (broken != nullptr)
@@ -771,7 +772,8 @@ void resolve_parts(const json& doc, const manifest_source& source, plugin_resolv
 
   check.part([&] {
     const occupancy_settings occupancy = resolve_occupancy(doc, check);
-    for (experiment& e : m.variants) e.occupancy = occupancy;
+    for (experiment& e : m.variants)
+      e.occupancy = occupancy;
     resolved["occupancy"] = {{"features", occupancy.features}, {"from", occupancy.from}};
   });
   check.part([&] {

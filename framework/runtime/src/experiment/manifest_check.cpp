@@ -128,8 +128,7 @@ std::string manifest_checker::location(const json_pointer& where) const {
 void manifest_checker::fail(const std::string& id, const json_pointer& where, std::string_view message) const {
   // A key missing where a misspelt one was found ("stpes" for "steps", "cout" in seeds) is that
   // same slip, already reported with its "did you mean".
-  if (id == "manifest.missing_key" &&
-      std::any_of(errors_->begin(), errors_->end(), [&](const error& e) {
+  if (id == "manifest.missing_key" && std::any_of(errors_->begin(), errors_->end(), [&](const error& e) {
         return e.id == "manifest.unknown_key" && !e.near_miss.empty() &&
                (e.near_miss == where.to_string() || json_pointer(e.near_miss).parent_pointer() == where);
       }))
@@ -157,7 +156,8 @@ void manifest_checker::report() const {
 
 void manifest_checker::report_all(bool stopped_early) const {
   std::vector<user_error> all;
-  for (const error& e : *errors_) all.emplace_back(e.id, e.message);
+  for (const error& e : *errors_)
+    all.emplace_back(e.id, e.message);
   throw user_errors(std::move(all), stopped_early
                                         ? fmt::format("{}: stopped after the first {} errors; fix these and check "
                                                       "again for the rest",

@@ -322,7 +322,8 @@ std::string_view pack_record_into(std::string& buffer, std::string_view record) 
   std::memcpy(buffer.data() + packed_magic.size(), &size, sizeof size);
   uLongf packed = bound;
   if (compress2(reinterpret_cast<Bytef*>(buffer.data() + header), &packed,
-                reinterpret_cast<const Bytef*>(record.data()), static_cast<uLong>(record.size()), packing_level) != Z_OK)
+                reinterpret_cast<const Bytef*>(record.data()), static_cast<uLong>(record.size()),
+                packing_level) != Z_OK)
     throw std::runtime_error("zlib could not compress a run record");
   return {buffer.data(), header + packed};
 }
@@ -348,8 +349,8 @@ run_result decode_run(std::string_view bytes, std::string_view variant, std::uin
     std::string record(size, '\0');
     uLongf unpacked = static_cast<uLongf>(size);
     if (uncompress(reinterpret_cast<Bytef*>(record.data()), &unpacked,
-                   reinterpret_cast<const Bytef*>(bytes.data() + header), static_cast<uLong>(bytes.size() - header)) !=
-            Z_OK ||
+                   reinterpret_cast<const Bytef*>(bytes.data() + header),
+                   static_cast<uLong>(bytes.size() - header)) != Z_OK ||
         unpacked != size)
       throw std::runtime_error("its packed contents are damaged");
     return decode_run(record, variant, seed);
