@@ -56,8 +56,7 @@ private:
   static std::string joined(const std::vector<user_error>& errors, const std::string& summary) {
     // user_error puts the first id in front; each other line carries its own.
     std::string text = std::string(errors.front().what()).substr(errors.front().id().size() + 8);
-    for (std::size_t i = 1; i < errors.size(); ++i)
-      text += std::string("\n") + errors[i].what();
+    for (std::size_t i = 1; i < errors.size(); ++i) text += std::string("\n") + errors[i].what();
     return text + "\n" + summary;
   }
   std::vector<user_error> errors_;
