@@ -65,11 +65,11 @@ inline constexpr std::string_view input_name = "fuzz.json";
 
 /// The ids a manifest, its overrides and its plugins' resolution may fail with.
 inline bool known_id(std::string_view id) {
-  constexpr std::array<std::string_view, 15> ids{
+  constexpr std::array<std::string_view, 16> ids{
       "manifest.syntax",     "manifest.override",  "manifest.unknown_key", "manifest.missing_key",
       "manifest.type",       "manifest.range",     "manifest.choice",      "manifest.kind",
       "manifest.capability", "manifest.variant",   "manifest.conflict",    "manifest.duplicate",
-      "manifest.nothing_to_run", "manifest.too_deep", "registry.unknown_id"};
+      "manifest.nothing_to_run", "manifest.too_deep", "registry.unknown_id", "manifest.name"};
   return std::find(ids.begin(), ids.end(), id) != ids.end();
 }
 
