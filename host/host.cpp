@@ -9,6 +9,7 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <cstdio>
 #include <cstdlib>
 
 namespace imrl::host {
@@ -80,6 +81,8 @@ int write_results(const runtime::manifest& m, const std::vector<runtime::run_res
   if (plotted == exit_ok && plot && m.variants.size() > 1) plotted = compare_variants(m.output, "");
   // The result itself, from the files just written: what `imrl summary` prints again.
   fmt::print("{}", runtime::format_digest(runtime::read_results_digest(m.output)));
+  // Before any line on stderr, so that a terminal or a log shows them in this order.
+  std::fflush(stdout);
   const auto failed = static_cast<std::size_t>(
       std::count_if(results.begin(), results.end(), [](const runtime::run_result& r) { return !r.ok && !r.missing; }));
   const auto ok = static_cast<std::size_t>(

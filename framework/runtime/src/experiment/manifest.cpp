@@ -475,10 +475,10 @@ json resolve_seeds(const json& doc, manifest& m, const manifest_checker& check) 
       const auto index = seed_index(list[i], where / "list" / i, check);
       const auto earlier = std::find(m.seeds.begin(), m.seeds.end(), index);
       if (earlier != m.seeds.end())
-        check.fail("manifest.duplicate", where / "list" / i,
-                   fmt::format("seed index {} appears twice (also at {})", index,
-                               (where / "list" / positions[static_cast<std::size_t>(earlier - m.seeds.begin())])
-                                   .to_string()));
+        check.fail(
+            "manifest.duplicate", where / "list" / i,
+            fmt::format("seed index {} appears twice (also at {})", index,
+                        (where / "list" / positions[static_cast<std::size_t>(earlier - m.seeds.begin())]).to_string()));
       m.seeds.push_back(index);
       positions.push_back(i);
     });
@@ -501,9 +501,9 @@ void check_variant(const std::string& name, const json& patch, const json_pointe
                    const std::vector<std::string>& changeable, const manifest_checker& check) {
   if (name == "base") check.fail("manifest.variant", at, "'base' names the base manifest and cannot name a variant");
   if (!valid_variant_name(name))
-    check.fail("manifest.variant", at,
-               fmt::format("a variant name uses letters, digits, '_', '.' and '-' (and is not . or ..), found \"{}\"",
-                           name));
+    check.fail(
+        "manifest.variant", at,
+        fmt::format("a variant name uses letters, digits, '_', '.' and '-' (and is not . or ..), found \"{}\"", name));
   if (!patch.is_object())
     check.fail("manifest.type", at,
                fmt::format("expected a merge patch over the base (an object), found {}", describe_value(patch)));
@@ -559,7 +559,8 @@ std::string resolve_name(const json& doc, const manifest_checker& check) {
     broken = "'..'";
   } else if (name.front() == '.') {
     broken = "a leading dot";
-  } else if (std::any_of(name.begin(), name.end(), [](char c) { return static_cast<unsigned char>(c) < 0x20 || c == 0x7f; })) {
+  } else if (std::any_of(name.begin(), name.end(),
+                         [](char c) { return static_cast<unsigned char>(c) < 0x20 || c == 0x7f; })) {
     broken = "a control character";
   }
   if (broken != nullptr)
@@ -789,21 +790,15 @@ void apply_override(json& doc, std::string_view assignment) {
   *node = std::move(value);
 }
 
-manifest resolve_manifest(const json& doc, const manifest_source& source, plugin_resolver& resolver) {
-  const manifest_checker check(source);
-  if (!doc.is_object()) {
-    check.part([&] {
-      check.fail("manifest.type", json_pointer(),
-                 fmt::format("expected the manifest to be an object, found {}", describe_value(doc)));
-    });
-    check.report();
-  }
+namespace {
+
+/// Every part of the manifest `doc` into `m` and `resolved`, each error recorded by `check`.
+void resolve_parts(const json& doc, const manifest_source& source, plugin_resolver& resolver,
+                   const manifest_checker& check, manifest& m, json& resolved) {
   check.check_keys(doc, json_pointer(), top_level_keys, "unknown top-level key");
 
   // Each top-level key is checked even when another failed, so that one pass reports every error
   // (check.report() at the end); a part that needs another's result is skipped when it failed.
-  manifest m;
-  json resolved = json::object();
   check.part([&] { m.name = resolve_name(doc, check); });
   resolved["name"] = m.name;
   check.part([&] { resolved["description"] = optional_string(doc, "description", "", false, check); });
@@ -897,13 +892,32 @@ manifest resolve_manifest(const json& doc, const manifest_source& source, plugin
 
   check.part([&] {
     const occupancy_settings occupancy = resolve_occupancy(doc, check);
-    for (experiment& e : m.variants) e.occupancy = occupancy;
+    for (experiment& e : m.variants)
+      e.occupancy = occupancy;
     resolved["occupancy"] = {{"features", occupancy.features}, {"from", occupancy.from}};
   });
   check.part([&] {
     m.baseline = resolve_baseline(doc, runnable, check);
     resolved["baseline"] = m.baseline;
   });
+}
+
+} // namespace
+
+manifest resolve_manifest(const json& doc, const manifest_source& source, plugin_resolver& resolver) {
+  const manifest_checker check(source);
+  if (!doc.is_object()) {
+    check.part([&] {
+      check.fail("manifest.type", json_pointer(),
+                 fmt::format("expected the manifest to be an object, found {}", describe_value(doc)));
+    });
+    check.report();
+  }
+  manifest m;
+  json resolved = json::object();
+  // A check that fails outside any part of its own abandons the rest; the errors found so far are
+  // still reported.
+  check.part([&] { resolve_parts(doc, source, resolver, check, m, resolved); });
   check.report();
   m.resolved = std::move(resolved);
   return m;
