@@ -1143,6 +1143,8 @@ TEST(ManifestName, IsANameNotAPath) {
                                    R"json("name": "grid.world_v-2 (draft)", "output": "../elsewhere/x")json"));
   EXPECT_EQ(m.name, "grid.world_v-2 (draft)");
   EXPECT_EQ(m.output, (fs::current_path().parent_path() / "elsewhere" / "x").lexically_normal());
+}
+
 // --- object parameters and paths beside the manifest ----------------------------------------------
 
 std::string with_scripted_signal(std::string_view params) {
