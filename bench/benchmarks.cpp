@@ -2,7 +2,6 @@
 
 #include "continuous.hpp"
 #include "event_grid.hpp"
-#include "cluster.hpp"
 #include "signals.hpp"
 #include "layers.hpp"
 
