@@ -169,6 +169,12 @@ std::string error_of(const std::string& text) {
   return "(no error)";
 }
 
+/// The first of the errors a manifest is refused with (every error is reported in one pass).
+std::string first_error_of(const std::string& text) {
+  const std::string all = error_of(text);
+  return all.substr(0, all.find('\n'));
+}
+
 /// `text` with its one occurrence of `from` replaced by `to`.
 std::string edit(std::string text, std::string_view from, std::string_view to) {
   const auto at = text.find(from);
@@ -703,7 +709,7 @@ TEST(ManifestErrors, AReaderGivenNoneOfWhatItReadsIsRefusedNamingBothPlugins) {
             "ids, which neither environment test/continuous-v1 nor representation test/tiles-v1 yields: choose a "
             "representation that yields them (for example imrl/grid-v1), or a signal that reads dense features or "
             "sparse features");
-  EXPECT_EQ(error_of(edit(layered_manifest, R"("plugin": "test/continuous-v1")", R"("plugin": "test/table-v1")")),
+  EXPECT_EQ(first_error_of(edit(layered_manifest, R"("plugin": "test/continuous-v1")", R"("plugin": "test/table-v1")")),
             "[imrl.manifest.reads] manifest.json:4: /representation/plugin: representation test/cells-v1 reads dense "
             "features, which environment test/table-v1 does not yield: choose an environment that yields them, or a "
             "representation that reads state ids");
@@ -921,30 +927,32 @@ TEST(ManifestSweep, NamesEachValueSafelyAndTellsPointersWithTheSameLastKeyApart)
 }
 
 TEST(ManifestSweep, ABadPointIsReportedWhereTheSweepListsItWithThePointsName) {
-  EXPECT_EQ(error_of(edit(swept_manifest, "[0.5, 0.9]", "[0.5, 1.5]")),
+  // Every point that takes the bad value is refused, each naming its variant.
+  EXPECT_TRUE(error_of(edit(swept_manifest, "[0.5, 0.9]", "[0.5, 1.5]")).ends_with("\nmanifest.json: 4 errors"));
+  EXPECT_EQ(first_error_of(edit(swept_manifest, "[0.5, 0.9]", "[0.5, 1.5]")),
             "[imrl.manifest.range] manifest.json:9: /sweep/~1learner~1params~1gamma/1 (in variant "
             "'gamma=1.5,beta=1'): 1.5 is outside [0, 1]");
-  EXPECT_EQ(error_of(edit(swept_manifest, "/learner/params/gamma", "/learner/params/gama")),
+  EXPECT_EQ(first_error_of(edit(swept_manifest, "/learner/params/gamma", "/learner/params/gama")),
             "[imrl.manifest.unknown_key] manifest.json:9: /sweep/~1learner~1params~1gama/0 (in variant "
             "'gama=0.5,beta=1'): unknown parameter of test/q-learning-v1; did you mean 'gamma'?");
   // A value the point does not set is reported where it is, naming the point's variant.
-  EXPECT_EQ(error_of(edit(swept_manifest, R"("alpha": 0.5)", R"("alpha": 5)")),
+  EXPECT_EQ(first_error_of(edit(swept_manifest, R"("alpha": 0.5)", R"("alpha": 5)")),
             "[imrl.manifest.range] manifest.json:10: /variants/fast/learner/params/alpha (in variant "
             "'fast,gamma=0.5,beta=1'): 5 is outside [0, 1]");
-  EXPECT_EQ(error_of(edit(swept_manifest, "/motivation/0/params/beta", "/motivation/1/params/beta")),
+  EXPECT_EQ(first_error_of(edit(swept_manifest, "/motivation/0/params/beta", "/motivation/1/params/beta")),
             "[imrl.manifest.sweep] manifest.json:8: /sweep/~1motivation~11~1params~1beta/0 (in variant "
             "'gamma=0.5,beta=1'): /motivation is an array of 1, which has no element '1' for this point to set");
-  EXPECT_EQ(error_of(edit(swept_manifest, "/learner/params/gamma", "/seeds/count")),
+  EXPECT_EQ(first_error_of(edit(swept_manifest, "/learner/params/gamma", "/seeds/count")),
             "[imrl.manifest.sweep] manifest.json:9: /sweep/~1seeds~1count: a sweep may change only what a "
-            "variant may change, environment, learner, motivation, steps, evaluation; '/seeds/count' points "
-            "elsewhere");
-  EXPECT_EQ(error_of(edit(swept_manifest, "[1, 2, 0.25]", "[1, 2, 1.0]")),
+            "variant may change, environment, representation, learner, motivation, steps, evaluation; "
+            "'/seeds/count' points elsewhere");
+  EXPECT_EQ(first_error_of(edit(swept_manifest, "[1, 2, 0.25]", "[1, 2, 1.0]")),
             "[imrl.manifest.duplicate] manifest.json:8: /sweep/~1motivation~10~1params~1beta/2: 1.0 appears twice "
             "in the list of /motivation/0/params/beta (also at index 0)");
-  EXPECT_EQ(error_of(edit(swept_manifest, "[1, 2, 0.25]", "[]")),
+  EXPECT_EQ(first_error_of(edit(swept_manifest, "[1, 2, 0.25]", "[]")),
             "[imrl.manifest.type] manifest.json:8: /sweep/~1motivation~10~1params~1beta: expected a non-empty list "
             "of values for /motivation/0/params/beta, found an array");
-  EXPECT_EQ(error_of(edit(swept_manifest, R"("seeds": 2,)", R"("seeds": 2, "sweep_mode": "grid",)")),
+  EXPECT_EQ(first_error_of(edit(swept_manifest, R"("seeds": 2,)", R"("seeds": 2, "sweep_mode": "grid",)")),
             "[imrl.manifest.choice] manifest.json:7: /sweep_mode: expected one of product|zip, found \"grid\"");
 }
 
