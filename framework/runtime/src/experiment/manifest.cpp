@@ -862,7 +862,10 @@ void resolve_parts(const json& doc, const manifest_source& source, plugin_resolv
   if (run_base) runs.emplace_back("base", &no_patch);
   for (const auto& item : variants.items()) runs.emplace_back(item.key(), &item.value());
   std::vector<std::string> runnable; // the names the baseline may take
-  for (const auto& [name, patch] : runs) {
+  for (const auto& run : runs) {
+    // Named apart, not as a structured binding: lambdas capture those only from clang 16 on.
+    const std::string& name = run.first;
+    const json* patch = run.second;
     const manifest_checker variant_check = patch == &no_patch ? check : check.for_variant(name, *patch);
     json merged = base_doc;
     merged.merge_patch(*patch);
