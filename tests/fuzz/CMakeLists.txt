@@ -18,7 +18,7 @@ if(CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
   get_target_property(fuzz_runtime_sources imrl_runtime SOURCES)
   add_executable(imrl_manifest_fuzz manifest_fuzz.cpp ${fuzz_runtime_sources})
   target_include_directories(imrl_manifest_fuzz PRIVATE $<TARGET_PROPERTY:imrl_runtime,INCLUDE_DIRECTORIES>)
-  target_link_libraries(imrl_manifest_fuzz PRIVATE imrl::sdk fmt::fmt Threads::Threads ${CMAKE_DL_LIBS}
+  target_link_libraries(imrl_manifest_fuzz PRIVATE imrl::sdk fmt::fmt ZLIB::ZLIB Threads::Threads ${CMAKE_DL_LIBS}
                         ${fuzz_plugins} imrl_warnings)
   target_compile_options(imrl_manifest_fuzz PRIVATE -fsanitize=fuzzer)
   # libFuzzer brings libstdc++ in before a shared sanitizer runtime, which ASan refuses; the target
