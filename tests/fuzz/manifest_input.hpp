@@ -13,18 +13,29 @@
 #include <imrl/runtime/manifest.hpp>
 #include <imrl/runtime/resolver.hpp>
 
+#include <continuous_playworld.hpp>
 #include <count_novelty.hpp>
 #include <distractor.hpp>
+#include <episodic_novelty.hpp>
+#include <event_novelty.hpp>
+#include <forward_model.hpp>
+#include <grid.hpp>
 #include <gridworld.hpp>
+#include <growing_map.hpp>
+#include <hash_count.hpp>
+#include <iac.hpp>
 #include <learning_progress.hpp>
+#include <linear_q_lambda.hpp>
 #include <none.hpp>
 #include <options.hpp>
 #include <playroom.hpp>
 #include <playworld.hpp>
 #include <q_lambda.hpp>
 #include <q_learning.hpp>
+#include <rnd.hpp>
 #include <salient_novelty.hpp>
 #include <surprise.hpp>
+#include <tile_coding.hpp>
 
 #include <fmt/format.h>
 
@@ -38,7 +49,8 @@
 
 namespace imrl::fuzz {
 
-/// The in-tree plugins, linked in, as the registry would resolve them.
+/// The in-tree plugins, linked in, as the registry would resolve them (all but the Python signal,
+/// which would embed an interpreter).
 class in_tree_plugins final : public runtime::plugin_resolver {
 public:
   in_tree_plugins() {
@@ -46,7 +58,10 @@ public:
          {&gridworld::descriptor(), &playworld::descriptor(), &playroom::descriptor(), &distractor::descriptor(),
           &q_learning::descriptor(), &q_lambda::descriptor(), &options::descriptor(), &count_novelty::descriptor(),
           &salient_novelty::descriptor(), &surprise::descriptor(), &learning_progress::descriptor(),
-          &none::descriptor()})
+          &none::descriptor(), &continuous_playworld::descriptor(), &linear_q_lambda::descriptor(),
+          &grid::descriptor(), &tile_coding::descriptor(), &growing_map::descriptor(), &event_novelty::descriptor(),
+          &rnd::descriptor(), &forward_model::descriptor(), &iac::descriptor(), &episodic_novelty::descriptor(),
+          &hash_count::descriptor()})
       plugins_.emplace(d->id, runtime::loaded_plugin::from_descriptor(*d));
   }
   void append_search_path(const std::vector<std::filesystem::path>&) override {}
@@ -65,11 +80,12 @@ inline constexpr std::string_view input_name = "fuzz.json";
 
 /// The ids a manifest, its overrides and its plugins' resolution may fail with.
 inline bool known_id(std::string_view id) {
-  constexpr std::array<std::string_view, 16> ids{
-      "manifest.syntax",     "manifest.override",  "manifest.unknown_key", "manifest.missing_key",
-      "manifest.type",       "manifest.range",     "manifest.choice",      "manifest.kind",
-      "manifest.capability", "manifest.variant",   "manifest.conflict",    "manifest.duplicate",
-      "manifest.nothing_to_run", "manifest.too_deep", "registry.unknown_id", "manifest.name"};
+  constexpr std::array<std::string_view, 18> ids{
+      "manifest.syntax",     "manifest.override",  "manifest.unknown_key",    "manifest.missing_key",
+      "manifest.type",       "manifest.range",     "manifest.choice",         "manifest.kind",
+      "manifest.capability", "manifest.reads",     "manifest.variant",        "manifest.conflict",
+      "manifest.duplicate",  "manifest.sweep",     "manifest.nothing_to_run", "manifest.too_deep",
+      "registry.unknown_id", "manifest.name"};
   return std::find(ids.begin(), ids.end(), id) != ids.end();
 }
 

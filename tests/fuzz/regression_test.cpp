@@ -106,9 +106,20 @@ TEST(FuzzRegressions, AMessageMustNameThePointerOfItsValueAndWhatIsWrong) {
   EXPECT_FALSE(names_a_pointer("manifest.type", " /seeds: wrong"));
 }
 
+// Found by the fuzzer: a sweep over a pointer outside what a variant may change is refused with
+// the sweep's own id, which the target did not yet know.
+TEST(FuzzRegressions, ASweepOverAPointerElsewhereIsASweepError) {
+  EXPECT_EQ(refusal(read(IMRL_FUZZ_REGRESSIONS "/sweep-points-elsewhere.json")),
+            "[imrl.manifest.sweep] fuzz.json:5: /sweep/~1sotivation~10~1params~1beta: a sweep may change only what a "
+            "variant may change, environment, representation, learner, motivation, steps, evaluation; "
+            "'/sotivation/0/params/beta' points elsewhere");
+}
+
+// Every ready manifest is a seed of the fuzzer's corpus: each must resolve against the in-tree
+// plugins, or the fuzzer would start from refusals.
 TEST(FuzzRegressions, TheSeedManifestsResolve) {
-  EXPECT_EQ(refusal(read(IMRL_SOURCE_DIR "/manifests/playworld.json")), "resolved");
-  EXPECT_EQ(refusal(read(IMRL_SOURCE_DIR "/manifests/gridworld.json")), "resolved");
+  for (const auto& item : fs::directory_iterator(IMRL_SOURCE_DIR "/manifests"))
+    EXPECT_EQ(refusal(read(item.path())), "resolved") << item.path();
 }
 
 } // namespace
