@@ -306,6 +306,16 @@ TEST_F(e2e, RunEndsWithTheResultTableAndSummaryPrintsItAgain) {
   EXPECT_EQ(host("summary '" + out("nothing").string() + "'").status, 2);
 }
 
+TEST_F(e2e, TheResultTableOfRunsWithoutEvaluationsListsNoEvents) {
+  const fs::path dir = out("unevaluated");
+  const auto r = host("run " + data("gridworld-small.json") + " --no-plot --set /evaluation/enabled=false --out '" +
+                      dir.string() + "'");
+  ASSERT_EQ(r.status, 0) << r.output;
+  const std::string table = from_line(r.output, "gridworld-small: 2 variant(s) x 3 seed(s), 3,000 steps each");
+  EXPECT_NE(table.find("  no events: the runs recorded no evaluation\n"), std::string::npos) << r.output;
+  EXPECT_EQ(table.find("/3"), std::string::npos) << table;
+}
+
 TEST_F(e2e, PluginsListsTheInTreePluginsAsJson) {
   const auto r = host("plugins --json");
   ASSERT_EQ(r.status, 0) << r.output;

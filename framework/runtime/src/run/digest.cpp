@@ -129,6 +129,11 @@ json results_digest(const json& summary, const json& comparison, const std::stri
       for (const auto& [event, e] : by_event.items()) {
         const json& acquisition = member(e, "acquisition_step");
         const json& final = member(e, "final");
+        // Without evaluations (a manifest that disables them) nothing could be acquired: a row
+        // would read as every seed failing.
+        if (const json& evaluations = member(final, "evaluations_per_seed");
+            evaluations.is_number() && evaluations.get<double>() == 0)
+          continue;
         const json& acquired = member(acquisition, "acquired");
         events.push_back(
             {{"variant", variant},
