@@ -15,5 +15,11 @@ add_library(imrl_nn INTERFACE)
 add_library(imrl::nn ALIAS imrl_nn)
 set_target_properties(imrl_nn PROPERTIES EXPORT_NAME nn)
 target_link_libraries(imrl_nn INTERFACE imrl_sdk Eigen3::Eigen)
+# Eigen's fast float square root starts from the CPU's reciprocal-square-root estimate, whose bits
+# differ between processor makers: with it, the same seed would train a different network on
+# another node of a cluster. The exact square root gives the same bits on every x86-64.
+target_compile_definitions(imrl_nn INTERFACE EIGEN_FAST_MATH=0)
+# std::sqrt need not set errno, so that plain loops over it vectorise (the optimiser's step).
+target_compile_options(imrl_nn INTERFACE $<$<OR:$<CXX_COMPILER_ID:GNU>,$<CXX_COMPILER_ID:Clang>>:-fno-math-errno>)
 
 add_subdirectory(runtime)

@@ -13,6 +13,8 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
+#include <vector>
 
 namespace {
 
@@ -30,47 +32,53 @@ class gradients : public ::testing::TestWithParam<activation> {};
 
 TEST_P(gradients, match_central_differences_for_weights_biases_and_inputs) {
   const activation f = GetParam();
-  mlp net(3, {{5, f}, {4, f}, {2, activation::identity}}, 3);
-  imrl::rng random(7);
-  net.init(random, imrl::nn::initialisation::glorot_uniform);
-  for (auto& l : net.layers()) l.bias().setConstant(0.1); // away from relu's kink at 0
-  matrix x(3, 3);
-  x << 0.5, -1.0, 0.3, 1.5, 0.2, -0.7, -0.4, 0.9, 1.1;
-  matrix target(2, 3);
-  target << 0.1, -0.2, 0.3, 0.4, 0.0, -0.5;
+  matrix batch(3, 3);
+  batch << 0.5, -1.0, 0.3, 1.5, 0.2, -0.7, -0.4, 0.9, 1.1;
+  matrix targets(2, 3);
+  targets << 0.1, -0.2, 0.3, 0.4, 0.0, -0.5;
+  // A batch of three and a single sample, whose weight gradient is a rank-one update.
+  for (const imrl::nn::index n : {3, 1}) {
+    SCOPED_TRACE(::testing::Message() << "batch of " << n);
+    mlp net(3, {{5, f}, {4, f}, {2, activation::identity}}, 3);
+    imrl::rng random(7);
+    net.init(random, imrl::nn::initialisation::glorot_uniform);
+    for (auto& l : net.layers()) l.bias().setConstant(0.1); // away from relu's kink at 0
+    const matrix x = batch.leftCols(n);
+    const matrix target = targets.leftCols(n);
 
-  net.zero_grad();
-  const matrix y = net.forward(x);
-  const matrix grad_x = net.backward(y - target);
+    net.zero_grad();
+    const matrix y = net.forward(x);
+    const matrix grad_x = net.backward(y - target);
 
-  const double h = 1e-6;
-  for (auto& l : net.layers()) {
-    for (imrl::nn::index i = 0; i < l.weights().size(); ++i) {
-      const double kept = l.weights().data()[i];
-      l.weights().data()[i] = kept + h;
-      const double up = loss(net, x, target);
-      l.weights().data()[i] = kept - h;
-      const double down = loss(net, x, target);
-      l.weights().data()[i] = kept;
-      EXPECT_NEAR(l.grad_weights().data()[i], (up - down) / (2 * h), 1e-6) << "weight " << i;
+    const double h = 1e-6;
+    for (auto& l : net.layers()) {
+      for (imrl::nn::index i = 0; i < l.weights().size(); ++i) {
+        const double kept = l.weights().data()[i];
+        l.weights().data()[i] = kept + h;
+        const double up = loss(net, x, target);
+        l.weights().data()[i] = kept - h;
+        const double down = loss(net, x, target);
+        l.weights().data()[i] = kept;
+        EXPECT_NEAR(l.grad_weights().data()[i], (up - down) / (2 * h), 1e-6) << "weight " << i;
+      }
+      for (imrl::nn::index i = 0; i < l.bias().size(); ++i) {
+        const double kept = l.bias()[i];
+        l.bias()[i] = kept + h;
+        const double up = loss(net, x, target);
+        l.bias()[i] = kept - h;
+        const double down = loss(net, x, target);
+        l.bias()[i] = kept;
+        EXPECT_NEAR(l.grad_bias()[i], (up - down) / (2 * h), 1e-6) << "bias " << i;
+      }
     }
-    for (imrl::nn::index i = 0; i < l.bias().size(); ++i) {
-      const double kept = l.bias()[i];
-      l.bias()[i] = kept + h;
-      const double up = loss(net, x, target);
-      l.bias()[i] = kept - h;
-      const double down = loss(net, x, target);
-      l.bias()[i] = kept;
-      EXPECT_NEAR(l.grad_bias()[i], (up - down) / (2 * h), 1e-6) << "bias " << i;
+    for (imrl::nn::index i = 0; i < x.size(); ++i) {
+      matrix moved = x;
+      moved.data()[i] += h;
+      const double up = loss(net, moved, target);
+      moved.data()[i] -= 2 * h;
+      const double down = loss(net, moved, target);
+      EXPECT_NEAR(grad_x.data()[i], (up - down) / (2 * h), 1e-6) << "input " << i;
     }
-  }
-  for (imrl::nn::index i = 0; i < x.size(); ++i) {
-    matrix moved = x;
-    moved.data()[i] += h;
-    const double up = loss(net, moved, target);
-    moved.data()[i] -= 2 * h;
-    const double down = loss(net, moved, target);
-    EXPECT_NEAR(grad_x.data()[i], (up - down) / (2 * h), 1e-6) << "input " << i;
   }
 }
 
@@ -143,6 +151,58 @@ TEST(nn_adam, first_two_steps_by_hand) {
   const double m_hat = 0.08 / (1 - 0.81), v_hat = 0.004996 / (1 - 0.998001);
   EXPECT_NEAR(net.layers()[0].weights()(0, 0), w1 - 0.1 * m_hat / (std::sqrt(v_hat) + 1e-8), 1e-12);
   EXPECT_EQ(net.layers()[0].bias()[0], 0.0);
+}
+
+// Float square roots are correctly rounded, as std::sqrt's: Eigen's fast square root (an estimate
+// whose bits depend on the processor's maker, refined once) is off in the last bit for many inputs.
+TEST(nn_float, array_square_roots_are_correctly_rounded) {
+  Eigen::ArrayXf x(4096);
+  for (Eigen::Index i = 0; i < x.size(); ++i) x[i] = 1.0f + 0.37f * static_cast<float>(i);
+  const Eigen::ArrayXf roots = x.sqrt();
+  for (Eigen::Index i = 0; i < x.size(); ++i) ASSERT_EQ(roots[i], std::sqrt(x[i])) << x[i];
+}
+
+// The optimiser's AVX2 loop, chosen at run time where the processor has it, must give the bits
+// of the portable one, or a run would depend on the node it ran on.
+TEST(nn_float, adam_gives_the_same_bits_with_and_without_avx2) {
+#if IMRL_NN_X86 && defined(__GNUC__)
+  if (!__builtin_cpu_supports("avx2")) GTEST_SKIP() << "this processor has no AVX2";
+  const imrl::nn::index n = 1003; // not a multiple of any vector width
+  imrl::rng random(11);
+  std::vector<float> theta(n), g(n), m(n), v(n);
+  for (imrl::nn::index i = 0; i < n; ++i) {
+    theta[i] = static_cast<float>(random.uniform() - 0.5);
+    m[i] = static_cast<float>(0.1 * (random.uniform() - 0.5));
+    v[i] = static_cast<float>(0.01 * random.uniform());
+  }
+  std::vector<float> theta2 = theta, m2 = m, v2 = v;
+  const imrl::nn::detail::adam_constants<float> c{1e-3f, 1e-8f, 0.9f, 0.999f, 1.0f - 0.9f, 1.0f - 0.999f};
+  for (int step = 0; step < 50; ++step) {
+    for (imrl::nn::index i = 0; i < n; ++i) g[i] = static_cast<float>(random.uniform() - 0.5);
+    std::vector<float> g2 = g;
+    imrl::nn::detail::adam_kernel(theta.data(), g.data(), m.data(), v.data(), n, c);
+    imrl::nn::detail::adam_kernel_avx2(theta2.data(), g2.data(), m2.data(), v2.data(), n, c);
+    ASSERT_EQ(g2, std::vector<float>(n, 0.0f));
+  }
+  EXPECT_EQ(theta, theta2);
+  EXPECT_EQ(m, m2);
+  EXPECT_EQ(v, v2);
+#else
+  GTEST_SKIP() << "x86 only";
+#endif
+}
+
+TEST(nn_float, subnormals_are_flushed_while_the_guard_lives_and_not_after) {
+#if IMRL_NN_X86
+  volatile float smallest = std::numeric_limits<float>::min();
+  {
+    const imrl::nn::subnormals_flushed flushed;
+    EXPECT_EQ(smallest * 0.5f, 0.0f);
+  }
+  EXPECT_GT(smallest * 0.5f, 0.0f);
+#else
+  GTEST_SKIP() << "x86 only: elsewhere the guard changes nothing";
+#endif
 }
 
 TEST(nn_sgd, momentum_by_hand) {

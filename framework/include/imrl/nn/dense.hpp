@@ -49,8 +49,14 @@ public:
     auto delta = delta_.leftCols(n);
     delta = grad_y;
     apply_derivative<T>(f_, delta, y_.leftCols(n));
-    grad_w_.noalias() += delta * x_.leftCols(n).transpose();
-    grad_b_ += delta.rowwise().sum();
+    if (n == 1) {
+      // One sample: a rank-one update, which Eigen's general product would pack and block for.
+      grad_w_.noalias() += delta.col(0) * x_.col(0).transpose();
+      grad_b_ += delta.col(0);
+    } else {
+      grad_w_.noalias() += delta * x_.leftCols(n).transpose();
+      grad_b_ += delta.rowwise().sum();
+    }
     auto grad_x = grad_x_.leftCols(n);
     grad_x.noalias() = w_.transpose() * delta;
     return grad_x;

@@ -6,6 +6,11 @@
 
 #include <cstdint>
 
+// Linking imrl::nn sets it; a file that includes Eigen before imrl/nn without it gets Eigen's default.
+#if EIGEN_FAST_MATH
+#error "imrl/nn needs EIGEN_FAST_MATH=0 (link the imrl::nn target): Eigen's fast float sqrt differs between CPU makers"
+#endif
+
 namespace imrl::nn {
 
 using index = Eigen::Index;
