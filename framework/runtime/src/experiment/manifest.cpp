@@ -287,12 +287,9 @@ void check_observation_parts(const experiment& e, const manifest_checker& check)
   const std::string world = fmt::format("environment {}", env.plugin);
   if (e.representation) {
     const component& layer = *e.representation;
-    const std::uint32_t reads = layer.library->descriptor().reads;
-    if (!met(reads, world_yields))
-      check.fail("manifest.reads", json_pointer("/representation/plugin"),
-                 fmt::format("representation {} {}: choose an environment that yields them, or a representation that "
-                             "reads {}",
-                             layer.plugin, unmet_reads(reads, world), parts_text(world_yields)));
+    if (auto problem =
+            representation_reads_problem(layer.plugin, layer.library->descriptor().reads, env.plugin, world_yields))
+      check.fail("manifest.reads", json_pointer("/representation/plugin"), *problem);
   }
   const std::uint32_t layer_yields = e.representation ? e.representation->library->descriptor().yields : 0U;
   const std::uint32_t learner_reads = e.learner.library->descriptor().reads;
@@ -688,6 +685,13 @@ std::string resolve_baseline(const json& doc, const std::vector<std::string>& na
 }
 
 } // namespace
+
+std::optional<std::string> representation_reads_problem(std::string_view layer, std::uint32_t reads,
+                                                        std::string_view world, std::uint32_t world_yields) {
+  if (reads == observation_parts::none || (reads & world_yields) != 0) return std::nullopt;
+  return fmt::format("representation {} {}: choose an environment that yields them, or a representation that reads {}",
+                     layer, unmet_reads(reads, fmt::format("environment {}", world)), parts_text(world_yields));
+}
 
 manifest_source read_manifest_file(const std::filesystem::path& path) {
   std::error_code error;

@@ -123,6 +123,13 @@ struct manifest {
 [[nodiscard]] manifest resolve_manifest(const nlohmann::json& doc, const manifest_source& source,
                                         plugin_resolver& resolver);
 
+/// Why representation `layer`, which reads the observation parts `reads`, cannot be given what
+/// environment `world` yields (`world_yields`): the sentence of the manifest's "manifest.reads"
+/// refusal; nullopt when it reads at least one of them (or nothing at all).
+[[nodiscard]] std::optional<std::string> representation_reads_problem(std::string_view layer, std::uint32_t reads,
+                                                                      std::string_view world,
+                                                                      std::uint32_t world_yields);
+
 /// The closest of `candidates` to `word` (the first of equally close ones) when it is at most
 /// max(1, size of word / 3) edits away. An edit inserts, deletes or replaces a character or swaps
 /// two adjacent ones (optimal string alignment: a swap is the commonest slip, "alpah").
