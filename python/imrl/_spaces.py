@@ -1,4 +1,4 @@
-"""Gymnasium's Discrete and Box spaces, for when gymnasium itself is not installed.
+"""Gymnasium's Discrete, Box and MultiBinary spaces, for when gymnasium itself is not installed.
 
 They follow gymnasium.spaces (1.0) in names, signatures, dtypes and sampling, so code written against
 Gymnasium runs unchanged; where gymnasium is importable the worlds use its own spaces instead.
@@ -16,7 +16,7 @@ def _np_random(seed=None):
 
 
 class Space:
-    """What Discrete and Box share: a shape, a dtype and a seedable random stream."""
+    """What the spaces share: a shape, a dtype and a seedable random stream."""
 
     def __init__(self, shape, dtype, seed=None):
         self._shape = None if shape is None else tuple(shape)
@@ -155,3 +155,40 @@ class Box(Space):
             and np.allclose(self.low, other.low)
             and np.allclose(self.high, other.high)
         )
+
+
+class MultiBinary(Space):
+    """The 0/1 arrays of shape (n,) (or of shape n, a sequence of sizes), of dtype int8."""
+
+    def __init__(self, n, seed=None):
+        if isinstance(n, int):
+            self.n = n = int(n)
+            shape = (n,)
+        else:
+            self.n = n = np.asarray(n)
+            shape = tuple(int(d) for d in n)
+        if not (np.asarray(shape) > 0).all():
+            raise ValueError(f"n (counts) have to be positive, not {n!r}")
+        super().__init__(shape, np.int8, seed)
+
+    def sample(self, mask=None):
+        """A uniform 0/1 array; with a mask (int8 of the space's shape), 0 and 1 are kept and 2 drawn."""
+        if mask is not None:
+            mask = np.asarray(mask)
+            if mask.dtype != np.int8 or mask.shape != self.shape:
+                raise ValueError(f"The mask must be an np.int8 array of shape {self.shape}, not {mask.dtype} {mask.shape}")
+            if not np.all((mask == 0) | (mask == 1) | (mask == 2)):
+                raise ValueError(f"All values of the mask should be 0, 1 or 2, actual values: {mask}")
+            return np.where(mask == 2, self.np_random.integers(low=0, high=2, size=self.n, dtype=self.dtype), mask.astype(self.dtype))
+        return self.np_random.integers(low=0, high=2, size=self.n, dtype=self.dtype)
+
+    def contains(self, x):
+        if isinstance(x, (list, tuple)):
+            x = np.array(x)
+        return bool(isinstance(x, np.ndarray) and self.shape == x.shape and np.all(np.logical_or(x == 0, x == 1)))
+
+    def __repr__(self):
+        return f"MultiBinary({self.n})"
+
+    def __eq__(self, other):
+        return isinstance(other, MultiBinary) and np.all(self.n == other.n)

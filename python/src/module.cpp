@@ -6,6 +6,7 @@
 
 #include <imrl/registry/registry.hpp>
 #include <imrl/runtime/errors.hpp>
+#include <imrl/runtime/manifest.hpp>
 
 #include <fmt/format.h>
 #include <pybind11/stl.h>
@@ -13,6 +14,7 @@
 
 #include <algorithm>
 #include <filesystem>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -104,10 +106,29 @@ public:
     return out;
   }
 
-  /// A new world of plugin `id`, its parameters `given` completed with the schema's defaults.
-  std::shared_ptr<environment> make_environment(const std::string& id, const py::dict& given) {
+  /// A new world of plugin `id`, its parameters `given` completed with the schema's defaults; with
+  /// `layer_id`, its observations pass through that representation, of parameters `layer_given`.
+  world make_world(const std::string& id, const py::dict& given, const std::optional<std::string>& layer_id,
+                   const py::dict& layer_given) {
     const auto plugin = registry_.resolve(id);
-    const plugin_descriptor& d = plugin->descriptor();
+    std::optional<layer_request> layer;
+    if (layer_id) {
+      auto layer_plugin = registry_.resolve(*layer_id);
+      nlohmann::json layer_params = complete_params(layer_plugin->descriptor(), layer_given);
+      // The manifest's own check, in its words; a plugin of another kind is refused by the loader.
+      if (layer_plugin->kind() == plugin_kind::representation) {
+        if (auto problem = runtime::representation_reads_problem(*layer_id, layer_plugin->descriptor().reads, id,
+                                                                 plugin->descriptor().yields))
+          throw runtime::user_error("manifest.reads", *problem);
+      }
+      layer = layer_request{std::move(layer_plugin), std::move(layer_params)};
+    }
+    return world(plugin->make_environment(complete_params(plugin->descriptor(), given)), id, std::move(layer));
+  }
+
+private:
+  /// `given` completed with the defaults of `d`'s schema; a name the schema lacks is refused.
+  static nlohmann::json complete_params(const plugin_descriptor& d, const py::dict& given) {
     const nlohmann::json params = to_json(given, "params");
     std::vector<std::string> names;
     for (const param_spec& p : d.params)
@@ -116,7 +137,7 @@ public:
       if (std::find(names.begin(), names.end(), key) != names.end()) continue;
       const auto close = registry::closest_match(key, names);
       throw runtime::user_error("python.unknown_param",
-                                fmt::format("{} has no parameter '{}'; {}", id, key,
+                                fmt::format("{} has no parameter '{}'; {}", d.id, key,
                                             close ? fmt::format("did you mean '{}'?", *close)
                                             : names.empty()
                                                 ? std::string("it takes none")
@@ -125,7 +146,7 @@ public:
     nlohmann::json complete = nlohmann::json::object();
     for (const param_spec& p : d.params)
       complete[p.name] = params.contains(p.name) ? params[p.name] : nlohmann::json::parse(p.default_json);
-    return plugin->make_environment(complete);
+    return complete;
   }
 
 private:
@@ -156,10 +177,12 @@ PYBIND11_MODULE(_imrl, m) {
       .def("describe", &plugin_registry::describe, py::arg("id"));
 
   py::class_<world>(m, "World", py::dynamic_attr(), "A world plugin with Gymnasium's reset and step")
-      .def(py::init([](plugin_registry& registry, const std::string& id, const py::dict& params) {
-             return world(registry.make_environment(id, params), id);
+      .def(py::init([](plugin_registry& registry, const std::string& id, const py::dict& params,
+                       const std::optional<std::string>& representation, const py::dict& representation_params) {
+             return registry.make_world(id, params, representation, representation_params);
            }),
-           py::arg("registry"), py::arg("id"), py::arg("params"))
+           py::arg("registry"), py::arg("id"), py::arg("params"), py::arg("representation"),
+           py::arg("representation_params"))
       .def_property_readonly("id", &world::id)
       .def_property_readonly("closed", &world::closed)
       .def_property_readonly("state_count", [](const world& w) { return w.spec().state_count; })
@@ -173,6 +196,22 @@ PYBIND11_MODULE(_imrl, m) {
                                  features.append(py::make_tuple(f.name, f.low, f.high));
                                return features;
                              })
+      .def_property_readonly("representation", &world::representation_id)
+      .def_property_readonly("encoding",
+                             [](const world& w) -> py::object {
+                               const encoding_spec* e = w.encoding();
+                               if (e == nullptr) return py::none();
+                               py::list features;
+                               for (const feature_spec& f : e->features)
+                                 features.append(py::make_tuple(f.name, f.low, f.high));
+                               py::dict d;
+                               d["state_count"] = e->state_count;
+                               d["features"] = features;
+                               d["sparse_features"] = e->sparse_features;
+                               return d;
+                             })
+      .def("representation_report", &world::representation_report,
+           "What the representation has learned (its report()) as a dict; None without one")
       .def("_reset", &world::reset, py::arg("seed"))
       .def("step", &world::step, py::arg("action"),
            "Applies an action: (observation, reward, terminated, truncated, info)")
