@@ -176,10 +176,13 @@ class MultiBinary(Space):
         if mask is not None:
             mask = np.asarray(mask)
             if mask.dtype != np.int8 or mask.shape != self.shape:
-                raise ValueError(f"The mask must be an np.int8 array of shape {self.shape}, not {mask.dtype} {mask.shape}")
+                raise ValueError(
+                    f"The mask must be an np.int8 array of shape {self.shape}, not {mask.dtype} {mask.shape}"
+                )
             if not np.all((mask == 0) | (mask == 1) | (mask == 2)):
                 raise ValueError(f"All values of the mask should be 0, 1 or 2, actual values: {mask}")
-            return np.where(mask == 2, self.np_random.integers(low=0, high=2, size=self.n, dtype=self.dtype), mask.astype(self.dtype))
+            drawn = self.np_random.integers(low=0, high=2, size=self.n, dtype=self.dtype)
+            return np.where(mask == 2, drawn, mask.astype(self.dtype))
         return self.np_random.integers(low=0, high=2, size=self.n, dtype=self.dtype)
 
     def contains(self, x):
