@@ -10,6 +10,7 @@ import pytest
 
 import imrl
 from imrl import _spaces
+from imrl._world import Box, Discrete, MultiBinary  # gymnasium's where it is importable, else _spaces'
 
 PLUGINS = [p for p in imrl.plugins() if p["status"] == "ok"]
 WORLDS = sorted(p["id"] for p in PLUGINS if p["kind"] == "environment" and p["id"].startswith("imrl/"))
@@ -85,10 +86,10 @@ def test_spaces_follow_what_the_layer_yields(world, layer):
     encoding = env.encoding
     space = env.observation_space
     if layer == "imrl/tile-coding-v1":
-        assert isinstance(space, _spaces.MultiBinary) and space.n == encoding["sparse_features"] == 4096
+        assert isinstance(space, MultiBinary) and space.n == encoding["sparse_features"] == 4096
         assert space.shape == (4096,) and space.dtype == np.int8
     else:
-        assert isinstance(space, _spaces.Discrete) and space.n == encoding["state_count"] > 0
+        assert isinstance(space, Discrete) and space.n == encoding["state_count"] > 0
         assert space.shape == () and space.dtype == np.int64
     assert env.action_space.n == env.action_count and env.features == imrl.make(world).features
     space.seed(3)
@@ -143,7 +144,7 @@ def grid_state(features, names):
 
 def test_a_grid_over_continuous_playworld_gives_the_cells_of_its_formula():
     env = imrl.make("imrl/continuous-playworld-v1", representation=GRID)
-    assert env.observation_space == _spaces.Discrete(1800)
+    assert env.observation_space == Discrete(1800)
     obs, info = env.reset(seed=1)
     # The world's reset(seed=1): x = 3.749 (bin 3 of 10 over [0, 10]), y = 0.238 (bin 0 of 5),
     # heading cos -0.585 and sin -0.811 (bin 0 of 3 over [-1, 1]), light and door 0: with strides
@@ -174,7 +175,7 @@ def tiles_of(x, y):
 
 def test_tile_coding_over_continuous_playworld_gives_the_tiles_of_its_formula():
     env = imrl.make("imrl/continuous-playworld-v1", representation=TILES)
-    assert env.observation_space == _spaces.MultiBinary(100)
+    assert env.observation_space == MultiBinary(100)
     obs, info = env.reset(seed=1)
     # x = 3.749, y = 0.238: s = (1.4998, 0.1903); tiling i shifts x by i/4 and y by (3i mod 4)/4
     # tiles: tiles (1, 0), (1, 0), (1, 0), (2, 0), numbered x + 5 y in blocks of 25.
@@ -241,7 +242,7 @@ def test_dense_features_make_a_box_and_the_layers_state_is_in_info():
     env = imrl.make("imrl/playworld-v1", representation={"plugin": "test/unit-scale-v1", "params": {"period": 3}})
     world = imrl.make("imrl/playworld-v1")
     space = env.observation_space
-    assert isinstance(space, _spaces.Box) and space.dtype == np.float64 and space.shape == (len(world.features),)
+    assert isinstance(space, Box) and space.dtype == np.float64 and space.shape == (len(world.features),)
     assert np.array_equal(space.low, np.zeros(space.shape)) and np.array_equal(space.high, np.ones(space.shape))
     assert env.encoding == {
         "state_count": 3,
@@ -269,7 +270,7 @@ def test_without_a_representation_nothing_changes():
 
 def test_a_representation_and_world_parameters_go_together():
     env = imrl.make("imrl/gridworld-v1", size=8, representation={"plugin": "imrl/grid-v1", "params": {"bins": 4}})
-    assert env.state_count == 64 and env.observation_space == _spaces.Discrete(16)
+    assert env.state_count == 64 and env.observation_space == Discrete(16)
 
 
 def test_unknown_representations_and_parameters_are_refused_with_a_suggestion():
@@ -314,7 +315,7 @@ def test_a_malformed_representation_argument_is_refused():
         imrl.make("imrl/playworld-v1", representation={"plugin": "imrl/grid-v1", "params": [1]})
 
 
-def test_multibinary_follows_gymnasium():
+def test_the_fallback_multibinary_follows_gymnasium():
     space = _spaces.MultiBinary(6)
     assert space.n == 6 and space.shape == (6,) and space.dtype == np.int8 and repr(space) == "MultiBinary(6)"
     assert space.seed(9) == [9]
