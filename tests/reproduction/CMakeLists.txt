@@ -7,12 +7,15 @@ foreach(mode short full)
   set_tests_properties(reproduction.playworld_${mode} PROPERTIES ENVIRONMENT "IMRL_PLUGIN_PATH=" TIMEOUT 300)
 endforeach()
 
-# The comparisons docs/comparisons.md reports, run in full and checked. The playroom's ablations of
+# The comparisons docs/comparisons.md reports, run in full (20 seeds at the manifest's length) and checked. The playroom's ablations of
 # the options learner (docs/reproduction.md) would triple its time: its check runs the variants
 # it checks, and their unit tests cover the ablations.
 set(comparison_variants_noisy-tv "")
 set(comparison_variants_playroom intrinsic extrinsic-only extrinsic-only-q-lambda)
-foreach(name noisy-tv playroom)
+# The feature-space comparisons: the variants their checks read, and the baseline.
+set(comparison_variants_noisy-tv-features none forward-model rnd learning-progress)
+set(comparison_variants_explore-features extrinsic-only forward-model learning-progress)
+foreach(name noisy-tv playroom noisy-tv-features explore-features)
   add_test(NAME reproduction.${name}
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/run_comparison.sh $<TARGET_FILE:imrl> ${IMRL_SYSTEM_PYTHON}
                    ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/${name} ${name} ${comparison_variants_${name}})

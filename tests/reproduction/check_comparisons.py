@@ -1,8 +1,9 @@
 #!/usr/bin/env python3
-"""Checks the comparison of a run directory of manifests/noisy-tv.json or manifests/playroom.json
-against the results docs/comparisons.md reports.
+"""Checks the comparison of a run directory of manifests/noisy-tv.json, manifests/playroom.json,
+manifests/noisy-tv-features.json or manifests/explore-features.json against the results
+docs/comparisons.md reports.
 
-Usage: check_comparisons.py noisy-tv|playroom RUN_DIR
+Usage: check_comparisons.py noisy-tv|playroom|noisy-tv-features|explore-features RUN_DIR
 
 Reads RUN_DIR/comparison.json (written by `imrl compare`), prints one line per claim (PASS/FAIL
 with the measured interquartile mean and its 95% bootstrap interval over seeds) and exits 1 if
@@ -14,6 +15,15 @@ any claim fails. The claims:
                interval below 0.2;
   playroom  4. late in the run the intrinsically motivated agent needs fewer steps between
                extrinsic rewards than the extrinsic-only agent, with intervals that do not overlap.
+  noisy-tv-features
+            5. the forward-model variant spends at least twice the share of late steps facing the
+               screen that the RND variant spends, its interval above RND's;
+            6. the same against the signed learning-progress variant (imrl/iac-v1);
+  explore-features
+            7. on extrinsic reward alone the charger (bell) is acquired within 2,000 steps (IQM and
+               its whole interval);
+            8. forward-model error and learning progress delay it: their intervals lie above the
+               extrinsic-only agent's.
 """
 import json
 import sys
@@ -59,8 +69,34 @@ def playroom_claims(report):
              f"intrinsic {describe(intrinsic)}; extrinsic-only {describe(extrinsic)}")]
 
 
+def noisy_tv_features_claims(report):
+    share = lambda variant: entry(report, "occupancy-faces_tv", "1", variant)  # noqa: E731
+    forward = share("forward-model")
+    claims = []
+    for other in ("rnd", "learning-progress"):
+        e = share(other)
+        claims.append((f"forward-model spends at least twice {other}'s share of late steps facing the screen, "
+                       "intervals apart",
+                       forward["iqm"] >= 2 * e["iqm"] and forward["ci"][0] > e["ci"][1],
+                       f"forward-model {describe(forward)}; {other} {describe(e)}"))
+    return claims
+
+
+def explore_features_claims(report):
+    bell = lambda variant: entry(report, "acquisition-step", "bell", variant)  # noqa: E731
+    alone = bell("extrinsic-only")
+    claims = [("on extrinsic reward alone the charger is acquired within 2,000 steps",
+               alone["ci"][1] <= 2000, describe(alone))]
+    for variant in ("forward-model", "learning-progress"):
+        e = bell(variant)
+        claims.append((f"{variant} delays the charger's acquisition, intervals apart",
+                       e["ci"][0] > alone["ci"][1], f"{variant} {describe(e)}; extrinsic-only {describe(alone)}"))
+    return claims
+
+
 def main(argv):
-    checks = {"noisy-tv": noisy_tv_claims, "playroom": playroom_claims}
+    checks = {"noisy-tv": noisy_tv_claims, "playroom": playroom_claims,
+              "noisy-tv-features": noisy_tv_features_claims, "explore-features": explore_features_claims}
     if len(argv) != 3 or argv[1] not in checks:
         print(__doc__.strip().splitlines()[3], file=sys.stderr)
         return 2

@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
-# run_comparison.sh HOST PYTHON SOURCE_DIR WORK_DIR noisy-tv|playroom [VARIANT...]
-#   runs manifests/<name>.json as it is, which ends with `imrl compare`, then checks the results
+# run_comparison.sh HOST PYTHON SOURCE_DIR WORK_DIR NAME [VARIANT...]
+#   runs manifests/NAME.json as it is, which ends with `imrl compare`, then checks the results
 #   docs/comparisons.md reports (check_comparisons.py). Given VARIANTs, runs only those (the
 #   manifest's other variants are written up elsewhere and checked by their own tests).
 set -euo pipefail
