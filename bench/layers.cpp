@@ -10,8 +10,10 @@
 #include <fmt/format.h>
 
 #include <ctime>
+#include <fstream>
 #include <memory>
 #include <stdexcept>
+#include <string>
 #include <vector>
 
 namespace imrl::bench {
@@ -19,6 +21,7 @@ namespace imrl::bench {
 namespace {
 
 using json = nlohmann::json;
+namespace fs = std::filesystem;
 
 json defaults_of(const plugin_descriptor& d) {
   json params = json::object();
@@ -147,6 +150,38 @@ void layer_rates(const context& ctx, const reporter& report) {
   report({"layers", "linear-q-lambda-v1 over tile-coding-v1 (8 tilings) on continuous-playworld-v1, linked in",
           rate(agent, static_cast<double>(steps), 1e6), "M steps/s",
           "target >= 1; world, coder and learner; CPU time"});
+
+  // The whole layered agent with RND as `imrl run` runs it (runner, world, tile coder, linear
+  // learner, signal, records): explore-features.json's rnd variant, one seed, one job, no
+  // evaluation; the rate from the run's own seconds in runs.csv.
+  {
+    std::ifstream source(ctx.manifest.parent_path() / "explore-features.json");
+    json m = json::parse(source);
+    m["variants"] = {{"rnd", m["variants"]["rnd"]}};
+    m["baseline"] = "rnd";
+    m["seeds"] = 1;
+    const std::int64_t run_steps = ctx.smoke ? 2'000 : 200'000;
+    m["steps"] = run_steps;
+    m["evaluation"] = {{"enabled", false}};
+    const fs::path dir = ctx.scratch / "layered-rnd";
+    const fs::path file = ctx.scratch / "layered-rnd.json";
+    std::ofstream(file) << m.dump(2);
+    const std::vector<std::string> run{ctx.host.string(), "run", file.string(), "--out", dir.string(),
+                                       "--jobs", "1", "--no-plot", "--force"};
+    std::vector<double> rates;
+    for (int i = 0; i < ctx.timing.warmups + ctx.timing.repetitions; ++i) {
+      if (const child_usage u = run_child(run); u.exit_status != 0)
+        throw std::runtime_error(fmt::format("{} exited with status {}", fmt::join(run, " "), u.exit_status));
+      std::ifstream runs(dir / "runs.csv");
+      std::string header, row;
+      std::getline(runs, header);
+      std::getline(runs, row);
+      const double seconds = std::stod(row.substr(row.rfind(',') + 1));
+      if (i >= ctx.timing.warmups) rates.push_back(static_cast<double>(run_steps) / seconds / 1e3);
+    }
+    report({"layers", "imrl run: continuous-playworld-v1, tile-coding-v1, linear-q-lambda-v1 and rnd-v1", summarize(rates),
+            "k steps/s", "target >= 100; one run, one job; wall time"});
+  }
 
   // The growing map's cost per step against its node count: a map of exactly n nodes (threshold 0
   // adds one per distinct observation), then encode (nearest two, links) and encode_frozen.
