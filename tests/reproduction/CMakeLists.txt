@@ -33,3 +33,10 @@ add_test(NAME reproduction.continuous_playworld
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/run_layered.sh $<TARGET_FILE:imrl> ${IMRL_SYSTEM_PYTHON}
                  ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/continuous-playworld)
 set_tests_properties(reproduction.continuous_playworld PROPERTIES ENVIRONMENT "IMRL_PLUGIN_PATH=" TIMEOUT 300)
+
+# The feature-space signals' numbers: the same bits whatever --jobs is, and the same committed
+# digests in every build (the Release build with g++, the sanitizer build with clang).
+add_test(NAME reproduction.feature_bits
+         COMMAND ${IMRL_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/check_feature_bits.py $<TARGET_FILE:imrl>
+                 ${CMAKE_CURRENT_BINARY_DIR}/feature-bits ${CMAKE_CURRENT_SOURCE_DIR}/feature-bits.sha256)
+set_tests_properties(reproduction.feature_bits PROPERTIES ENVIRONMENT "IMRL_PLUGIN_PATH=" TIMEOUT 300)
