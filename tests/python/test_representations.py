@@ -9,6 +9,7 @@ import numpy as np
 import pytest
 
 import imrl
+from rollouts import rollout
 from imrl import _spaces
 from imrl._world import Box, Discrete, MultiBinary  # gymnasium's where it is importable, else _spaces'
 
@@ -26,21 +27,6 @@ def test_the_in_tree_layers_and_fixtures_are_found():
     assert set(LAYERS) == {"imrl/grid-v1", "imrl/tile-coding-v1", "imrl/growing-map-v1"}
     assert {"test/unit-scale-v1", "test/reads-sparse-v1"} <= {p["id"] for p in PLUGINS}
     assert len(PAIRS) == len(WORLDS) * 3 and "imrl/continuous-playworld-v1" in WORLDS
-
-
-def rollout(env, seed, steps):
-    """(observation, reward, info) of `steps` steps from reset(seed=seed), actions from a seeded
-    action space, resetting (unseeded) at every episode's end."""
-    env.action_space.seed(seed)
-    obs, info = env.reset(seed=seed)
-    trace = [(obs, 0.0, info)]
-    for _ in range(steps):
-        obs, reward, terminated, truncated, info = env.step(env.action_space.sample())
-        trace.append((obs, reward, info))
-        if terminated or truncated:
-            obs, info = env.reset()
-            trace.append((obs, 0.0, info))
-    return trace
 
 
 def same(a, b):

@@ -4,27 +4,13 @@ import numpy as np
 import pytest
 
 import imrl
+from rollouts import rollout
 
 WORLDS = sorted(p["id"] for p in imrl.plugins() if p["status"] == "ok" and p["kind"] == "environment")
 
 
 def test_the_in_tree_worlds_are_found():
     assert {"imrl/gridworld-v1", "imrl/playworld-v1", "imrl/playroom-v1", "imrl/distractor-v1"} <= set(WORLDS)
-
-
-def rollout(env, seed, steps):
-    """Observations, rewards and infos of `steps` steps from reset(seed=seed), actions from a
-    seeded action space, resetting (unseeded) at every episode's end."""
-    env.action_space.seed(seed)
-    obs, info = env.reset(seed=seed)
-    trace = [(obs, 0.0, info)]
-    for _ in range(steps):
-        obs, reward, terminated, truncated, info = env.step(env.action_space.sample())
-        trace.append((obs, reward, info))
-        if terminated or truncated:
-            obs, info = env.reset()
-            trace.append((obs, 0.0, info))
-    return trace
 
 
 @pytest.mark.parametrize("world", WORLDS)
