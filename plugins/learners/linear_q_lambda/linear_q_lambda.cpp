@@ -151,21 +151,19 @@ linear_q_lambda_learner::linear_q_lambda_learner(const linear_q_lambda_config& c
       feature_count_(feature_count_of(input_, ctx.env)),
       weights_(
           weight_matrix::Constant(action_count_, static_cast<Eigen::Index>(feature_count_), config.initial_weight)),
-      values_(action_count_), rng_(ctx.seed) {
+      traces_(input_ == input_kind::sparse ? static_cast<std::size_t>(weights_.size()) : 0, 0), values_(action_count_),
+      rng_(ctx.seed) {
   if (input_ == input_kind::dense)
     dense_traces_ = weight_matrix::Zero(action_count_, static_cast<Eigen::Index>(feature_count_));
-  else
-    slot_.assign(static_cast<std::size_t>(weights_.size()), -1);
 }
 
 double linear_q_lambda_learner::trace(std::size_t feature, action_id a) const noexcept {
   if (input_ == input_kind::dense) return dense_traces_(a, static_cast<Eigen::Index>(feature));
-  const std::int32_t slot = slot_[feature * static_cast<std::size_t>(action_count_) + static_cast<std::size_t>(a)];
-  return slot < 0 ? 0.0 : traces_[static_cast<std::size_t>(slot)].trace;
+  return traces_.trace(feature * static_cast<std::size_t>(action_count_) + static_cast<std::size_t>(a));
 }
 
 std::size_t linear_q_lambda_learner::active_traces() const noexcept {
-  if (input_ == input_kind::sparse) return traces_.size();
+  if (input_ == input_kind::sparse) return traces_.live();
   return static_cast<std::size_t>((dense_traces_.array() != 0.0).count());
 }
 
@@ -184,8 +182,6 @@ void linear_q_lambda_learner::cut_traces() noexcept {
     dense_traces_.setZero();
     return;
   }
-  for (const traced_weight& t : traces_)
-    slot_[t.index] = -1;
   traces_.clear();
 }
 
@@ -230,31 +226,9 @@ void linear_q_lambda_learner::observe(const transition& t) {
   for (const feature_index i : t.obs.active) {
     const std::size_t index =
         std::size_t{i} * static_cast<std::size_t>(action_count_) + static_cast<std::size_t>(t.action);
-    if (std::int32_t& slot = slot_[index]; slot < 0) {
-      slot = static_cast<std::int32_t>(traces_.size());
-      traces_.push_back(traced_weight{index, 1.0});
-    } else {
-      double& e = traces_[static_cast<std::size_t>(slot)].trace;
-      e = config_.traces == trace_kind::accumulating ? e + 1.0 : 1.0;
-    }
+    traces_.mark(index, config_.traces == trace_kind::accumulating);
   }
-  double* const w = weights_.data();
-  for (std::size_t k = 0; k < traces_.size();) {
-    traced_weight& p = traces_[k];
-    w[p.index] += step * p.trace;
-    p.trace *= decay;
-    if (p.trace > config_.trace_threshold) {
-      ++k;
-      continue;
-    }
-    // Drop it: the last entry takes its place and is visited next.
-    slot_[p.index] = -1;
-    if (k + 1 != traces_.size()) {
-      p = traces_.back();
-      slot_[p.index] = static_cast<std::int32_t>(k);
-    }
-    traces_.pop_back();
-  }
+  traces_.update({weights_.data(), static_cast<std::size_t>(weights_.size())}, step, decay, config_.trace_threshold);
 }
 
 std::unique_ptr<policy> linear_q_lambda_learner::make_policy(const policy_request& request) const {

@@ -1,6 +1,7 @@
 #pragma once
 #include <imrl/plugin.hpp>
 #include <imrl/random.hpp>
+#include <imrl/sparse_traces.hpp>
 
 #include <Eigen/Core>
 
@@ -69,11 +70,6 @@ public:
   using weight_matrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic>;
 
 private:
-  struct traced_weight {
-    std::size_t index; ///< into weights_.data(): feature * action_count + action
-    double trace;
-  };
-
   void cut_traces() noexcept;
   /// Fills values_ with Q(obs, .) and returns it.
   std::span<const double> values_of(const observation& obs);
@@ -86,8 +82,7 @@ private:
   // a sum of adjacent columns.
   weight_matrix weights_;
   weight_matrix dense_traces_;        // dense input: the same shape as weights_
-  std::vector<traced_weight> traces_; // sparse input: the traced weights, in no particular order
-  std::vector<std::int32_t> slot_;    // sparse input: per weight, its index in traces_, or -1
+  sparse_traces traces_;              // sparse input: over the weights
   Eigen::VectorXd values_;            // scratch: Q(s, .)
   rng rng_;
 };

@@ -108,21 +108,10 @@ std::size_t trace_capacity(const q_lambda_config& config, std::size_t pairs) noe
 
 q_lambda_learner::q_lambda_learner(const q_lambda_config& config, const learner_context& ctx)
     : config_(config), action_count_(checked(ctx.env).action_count), values_(pairs_of(ctx.env), config.initial_value),
-      slot_(pairs_of(ctx.env), -1), visited_(static_cast<std::size_t>(ctx.env.state_count), 0), rng_(ctx.seed) {
-  // Reserved once, so adding a trace never allocates.
-  traces_.reserve(trace_capacity(config, pairs_of(ctx.env)));
-}
+      traces_(pairs_of(ctx.env), trace_capacity(config, pairs_of(ctx.env))),
+      visited_(static_cast<std::size_t>(ctx.env.state_count), 0), rng_(ctx.seed) {}
 
-double q_lambda_learner::trace(state_id s, action_id a) const noexcept {
-  const std::int32_t slot = slot_[pair_of(s, a)];
-  return slot < 0 ? 0.0 : traces_[static_cast<std::size_t>(slot)].trace;
-}
-
-void q_lambda_learner::cut_traces() noexcept {
-  for (const traced_pair& t : traces_)
-    slot_[t.pair] = -1;
-  traces_.clear();
-}
+double q_lambda_learner::trace(state_id s, action_id a) const noexcept { return traces_.trace(pair_of(s, a)); }
 
 void q_lambda_learner::mark_visited(state_id s) noexcept {
   auto& flag = visited_[static_cast<std::size_t>(s)];
@@ -131,7 +120,7 @@ void q_lambda_learner::mark_visited(state_id s) noexcept {
 }
 
 void q_lambda_learner::begin_episode(const observation& first) {
-  cut_traces();
+  traces_.clear();
   mark_visited(first.state);
 }
 
@@ -141,7 +130,7 @@ action_id q_lambda_learner::act(const observation& obs) {
     const auto a = static_cast<action_id>(rng_.below(values.size()));
     // Watkins: past actions are credited only while the agent follows its greedy policy. A random
     // draw that happens to be greedy (or tied for it) is not exploratory.
-    if (values[static_cast<std::size_t>(a)] < *std::max_element(values.begin(), values.end())) cut_traces();
+    if (values[static_cast<std::size_t>(a)] < *std::max_element(values.begin(), values.end())) traces_.clear();
     return a;
   }
   return static_cast<action_id>(argmax_with_random_ties(values, rng_));
@@ -156,32 +145,8 @@ void q_lambda_learner::observe(const transition& t) {
   const std::size_t pair = pair_of(t.obs.state, t.action);
   const double delta = t.reward_ext + t.reward_int + config_.gamma * next_value - values_[pair];
 
-  if (std::int32_t& slot = slot_[pair]; slot < 0) {
-    slot = static_cast<std::int32_t>(traces_.size());
-    traces_.push_back(traced_pair{pair, 1.0});
-  } else {
-    double& e = traces_[static_cast<std::size_t>(slot)].trace;
-    e = config_.traces == trace_kind::accumulating ? e + 1.0 : 1.0;
-  }
-
-  const double step = config_.alpha * delta;
-  const double decay = config_.gamma * config_.lambda;
-  for (std::size_t i = 0; i < traces_.size();) {
-    traced_pair& p = traces_[i];
-    values_[p.pair] += step * p.trace;
-    p.trace *= decay;
-    if (p.trace > config_.trace_threshold) {
-      ++i;
-      continue;
-    }
-    // Drop it: the last entry takes its place and is visited next.
-    slot_[p.pair] = -1;
-    if (i + 1 != traces_.size()) {
-      p = traces_.back();
-      slot_[p.pair] = static_cast<std::int32_t>(i);
-    }
-    traces_.pop_back();
-  }
+  traces_.mark(pair, config_.traces == trace_kind::accumulating);
+  traces_.update(values_, config_.alpha * delta, config_.gamma * config_.lambda, config_.trace_threshold);
 }
 
 std::unique_ptr<policy> q_lambda_learner::make_policy(const policy_request& request) const {
@@ -190,7 +155,7 @@ std::unique_ptr<policy> q_lambda_learner::make_policy(const policy_request& requ
 }
 
 nlohmann::json q_lambda_learner::report() const {
-  return {{"states_visited", states_visited_}, {"active_traces", traces_.size()}};
+  return {{"states_visited", states_visited_}, {"active_traces", traces_.live()}};
 }
 
 action_id greedy_policy::act(const observation& obs) {

@@ -1,6 +1,7 @@
 #pragma once
 #include <imrl/plugin.hpp>
 #include <imrl/random.hpp>
+#include <imrl/sparse_traces.hpp>
 
 #include <cstddef>
 #include <cstdint>
@@ -60,28 +61,21 @@ public:
   /// e(s, a) now; 0 for a pair without a trace.
   [[nodiscard]] double trace(state_id s, action_id a) const noexcept;
   /// The number of pairs holding a trace now.
-  [[nodiscard]] std::size_t active_traces() const noexcept { return traces_.size(); }
+  [[nodiscard]] std::size_t active_traces() const noexcept { return traces_.live(); }
 
 private:
-  struct traced_pair {
-    std::size_t pair;
-    double trace;
-  };
-
   [[nodiscard]] std::size_t pair_of(state_id s, action_id a) const noexcept {
     return static_cast<std::size_t>(s) * static_cast<std::size_t>(action_count_) + static_cast<std::size_t>(a);
   }
   [[nodiscard]] std::span<const double> row(state_id s) const noexcept {
     return {values_.data() + pair_of(s, 0), static_cast<std::size_t>(action_count_)};
   }
-  void cut_traces() noexcept;
   void mark_visited(state_id s) noexcept;
 
   q_lambda_config config_;
   action_id action_count_;
   std::vector<double> values_;        // Q, row-major: the actions of a state are adjacent
-  std::vector<traced_pair> traces_;   // the pairs with a trace, in no particular order
-  std::vector<std::int32_t> slot_;    // per pair: its index in traces_, or -1
+  sparse_traces traces_;              // over the pairs of values_
   std::vector<std::uint8_t> visited_; // one flag per state
   std::int64_t states_visited_ = 0;
   rng rng_;
