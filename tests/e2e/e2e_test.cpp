@@ -340,4 +340,51 @@ TEST_F(e2e, DescribeUnknownIdSuggestsTheNearestOne) {
   EXPECT_NE(ok.output.find("max_steps"), std::string::npos) << ok.output;
 }
 
+/// The return_ext column of each row of episodes.csv in `dir`.
+std::vector<double> episode_returns(const fs::path& dir) {
+  std::istringstream in(read(dir / "episodes.csv"));
+  std::string line;
+  std::getline(in, line); // the header
+  std::vector<double> returns;
+  while (std::getline(in, line)) {
+    // variant,seed,episode,start_step,steps,return_ext,return_int
+    std::istringstream row(line);
+    std::string field;
+    for (int column = 0; column <= 5; ++column) std::getline(row, field, ',');
+    returns.push_back(std::stod(field));
+  }
+  return returns;
+}
+
+TEST_F(e2e, ATaskTurnsAnEventIntoTheExtrinsicRewardOfEpisodesCsv) {
+  const std::string common = " --seeds 1 --set '/variants={}' --set /steps=1500 --no-plot --out ";
+  const auto plain = host("run " + data("gridworld-small.json") + common + "'" + out("plain").string() + "'");
+  ASSERT_EQ(plain.status, 0) << plain.output;
+  // The goal pays 1 in the world itself, and ends the episode; nothing else pays.
+  const std::vector<double> world = episode_returns(out("plain"));
+  EXPECT_TRUE(std::all_of(world.begin(), world.end(), [](double r) { return r == 0.0 || r == 1.0; }));
+  EXPECT_GT(std::count(world.begin(), world.end(), 1.0), 2);
+
+  // The task adds 2.5 for the goal.
+  const auto tasked = host("run " + data("gridworld-small.json") + common + "'" + out("task").string() +
+                           "' --set '/task={\"reward_events\": {\"goal\": 2.5}}'");
+  ASSERT_EQ(tasked.status, 0) << tasked.output;
+  const std::vector<double> returns = episode_returns(out("task"));
+  EXPECT_TRUE(std::all_of(returns.begin(), returns.end(), [](double r) { return r == 0.0 || r == 3.5; }));
+  EXPECT_GT(std::count(returns.begin(), returns.end(), 3.5), 2);
+
+  const auto resolved = nlohmann::json::parse(read(out("task") / "manifest.resolved.json"));
+  EXPECT_EQ(resolved.at("task").dump(),
+            R"({"end_episode_on_reward":false,"replace_world_reward":false,"reward_events":{"goal":2.5}})");
+
+  const auto refused = host("validate " + data("gridworld-small.json") +
+                            " --set '/task={\"reward_events\": {\"swich\": 1}}'");
+  EXPECT_EQ(refused.status, 2) << refused.output;
+  EXPECT_NE(refused.output.find("[imrl.manifest.unknown_key] "), std::string::npos) << refused.output;
+  EXPECT_NE(refused.output.find("/task/reward_events/swich: environment imrl/gridworld-v1 has no salient event "
+                                "'swich'; did you mean 'switch'?"),
+            std::string::npos)
+      << refused.output;
+}
+
 } // namespace

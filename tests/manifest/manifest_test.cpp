@@ -1,3 +1,4 @@
+#include <imrl/environment.hpp>
 #include <imrl/plugin.hpp>
 #include <imrl/runtime/manifest.hpp>
 
@@ -23,13 +24,38 @@ using imrl::runtime::manifest_source;
 using imrl::runtime::user_error;
 using nlohmann::json;
 
-// Resolving a manifest never creates objects, so these factories are never called; a descriptor
-// needs the one matching its kind to pass the loader's checks.
+// Resolving a manifest creates no objects (but the world of a task, below), so these factories are
+// never called; a descriptor needs the one matching its kind to pass the loader's checks.
 std::unique_ptr<imrl::environment> no_environment(const json&) { return nullptr; }
 std::unique_ptr<imrl::learner> no_learner(const json&, const imrl::learner_context&) { return nullptr; }
 std::unique_ptr<imrl::motivation> no_motivation(const json&, const imrl::motivation_context&) { return nullptr; }
 std::unique_ptr<imrl::representation> no_representation(const json&, const imrl::representation_context&) {
   return nullptr;
+}
+
+// A world whose event catalogue a task is checked against: resolving a manifest with a task makes
+// one, once per distinct params.
+int bell_worlds_made = 0;
+const std::array<param_spec, 1> bell_params{{
+    {.name = "quiet", .type = param_type::boolean, .default_json = "false"},
+}};
+class bell_world final : public imrl::environment {
+public:
+  explicit bell_world(bool quiet) {
+    spec_.state_count = 1;
+    spec_.action_count = 1;
+    if (!quiet) spec_.events = {"bell", "door_close", "door_open", "light_on"};
+  }
+  const imrl::environment_spec& spec() const noexcept override { return spec_; }
+  imrl::observation reset(std::optional<std::uint64_t>) override { return {}; }
+  imrl::step_result step(imrl::action_id) override { return {}; }
+
+private:
+  imrl::environment_spec spec_;
+};
+std::unique_ptr<imrl::environment> make_bell_world(const json& params) {
+  ++bell_worlds_made;
+  return std::make_unique<bell_world>(params.at("quiet").get<bool>());
 }
 
 const std::array<param_spec, 5> grid_params{{
@@ -117,6 +143,9 @@ const std::vector<plugin_descriptor>& fake_plugins() {
     auto linear = make_descriptor(plugin_kind::learner, "test/linear-v1", {});
     linear.reads = imrl::observation_parts::dense_features | imrl::observation_parts::sparse_features;
     all.push_back(linear);
+    auto bells = make_descriptor(plugin_kind::environment, "test/bell-world-v1", bell_params);
+    bells.make_environment = make_bell_world;
+    all.push_back(bells);
     auto blind = make_descriptor(plugin_kind::motivation, "test/blind-v1", {});
     blind.reads = imrl::observation_parts::none;
     all.push_back(blind);
@@ -490,8 +519,7 @@ TEST(ManifestVariants, NamesAndPatchesAreChecked) {
   EXPECT_EQ(error_of(edit(valid_manifest, R"({"motivation": []})", R"({"seeds": 5})")),
             "[imrl.manifest.variant] manifest.json:11: /variants/extrinsic-only/seeds: a variant cannot change "
             "seeds, which applies to the whole manifest; a variant may change environment, representation, learner, "
-            "motivation, "
-            "steps, evaluation");
+            "motivation, steps, evaluation, task");
   EXPECT_EQ(error_of(edit(valid_manifest, R"({"motivation": []})", R"({"motivaton": []})")),
             "[imrl.manifest.unknown_key] manifest.json:11: /variants/extrinsic-only/motivaton: unknown key of a "
             "variant; did you mean 'motivation'?");
@@ -510,11 +538,10 @@ TEST(ManifestVariants, NothingToRunIsAnError) {
 TEST(ManifestErrors, UnknownTopLevelKey) {
   EXPECT_EQ(error_of(edit(valid_manifest, R"("steps":)", R"("stpes":)")),
             "[imrl.manifest.unknown_key] manifest.json:6: /stpes: unknown top-level key; did you mean 'steps'?");
-  EXPECT_EQ(
-      error_of(edit(valid_manifest, R"("steps": 25000,)", R"("steps": 25000, "colour": 1,)")),
-      "[imrl.manifest.unknown_key] manifest.json:6: /colour: unknown top-level key; expected one of name, "
-      "description, environment, representation, learner, motivation, steps, seeds, evaluation, output, plugin_path, "
-      "run_base, variants, baseline, occupancy, sweep, sweep_mode");
+  EXPECT_EQ(error_of(edit(valid_manifest, R"("steps": 25000,)", R"("steps": 25000, "colour": 1,)")),
+            "[imrl.manifest.unknown_key] manifest.json:6: /colour: unknown top-level key; expected one of name, "
+            "description, environment, representation, learner, motivation, steps, seeds, evaluation, task, output, "
+            "plugin_path, run_base, variants, baseline, occupancy, sweep, sweep_mode");
 }
 
 TEST(ManifestErrors, UnknownParameter) {
@@ -944,7 +971,7 @@ TEST(ManifestSweep, ABadPointIsReportedWhereTheSweepListsItWithThePointsName) {
             "'gamma=0.5,beta=1'): /motivation is an array of 1, which has no element '1' for this point to set");
   EXPECT_EQ(first_error_of(edit(swept_manifest, "/learner/params/gamma", "/seeds/count")),
             "[imrl.manifest.sweep] manifest.json:9: /sweep/~1seeds~1count: a sweep may change only what a "
-            "variant may change, environment, representation, learner, motivation, steps, evaluation; "
+            "variant may change, environment, representation, learner, motivation, steps, evaluation, task; "
             "'/seeds/count' points elsewhere");
   EXPECT_EQ(first_error_of(edit(swept_manifest, "[1, 2, 0.25]", "[1, 2, 1.0]")),
             "[imrl.manifest.duplicate] manifest.json:8: /sweep/~1motivation~10~1params~1beta/2: 1.0 appears twice "
@@ -1069,6 +1096,110 @@ std::vector<std::string> errors_of(const std::string& text, std::string* summary
     return {std::string("one error only: ") + e.what()};
   }
   return {"(no error)"};
+}
+
+// --- task -------------------------------------------------------------------------------------
+
+const std::string task_manifest = R"({
+  "name": "bell-task",
+  "environment": {"plugin": "test/bell-world-v1"},
+  "learner": {"plugin": "test/q-learning-v1"},
+  "steps": 100,
+  "seeds": 1,
+  "task": {"reward_events": {"door_close": 0.5, "bell": 1}},
+  "variants": {"replaced": {"task": {"replace_world_reward": true, "end_episode_on_reward": true}},
+               "untasked": {"task": null}}
+})";
+
+TEST(ManifestTask, ResolvesWithItsDefaultsAndAVariantMayChangeOrDropIt) {
+  const auto m = resolve_text(task_manifest);
+  EXPECT_EQ(
+      m.resolved.at("task").dump(),
+      R"({"end_episode_on_reward":false,"replace_world_reward":false,"reward_events":{"bell":1.0,"door_close":0.5}})");
+  ASSERT_EQ(m.variants.size(), 3U);
+  ASSERT_TRUE(m.variants[0].task);
+  const imrl::runtime::task_settings& base = *m.variants[0].task;
+  using reward = std::pair<std::string, double>;
+  EXPECT_EQ(base.reward_events, (std::vector<reward>{{"bell", 1.0}, {"door_close", 0.5}}));
+  EXPECT_FALSE(base.end_episode_on_reward);
+  EXPECT_FALSE(base.replace_world_reward);
+  EXPECT_EQ(m.variants[1].variant, "replaced");
+  ASSERT_TRUE(m.variants[1].task);
+  EXPECT_EQ(m.variants[1].task->reward_events, base.reward_events) << "a merge patch keeps what it does not set";
+  EXPECT_TRUE(m.variants[1].task->end_episode_on_reward);
+  EXPECT_TRUE(m.variants[1].task->replace_world_reward);
+  EXPECT_EQ(m.variants[2].variant, "untasked");
+  EXPECT_FALSE(m.variants[2].task);
+  EXPECT_FALSE(resolve_text(valid_manifest).resolved.contains("task")) << "absent without one";
+}
+
+TEST(ManifestTask, AnUnknownEventIsNamedWithDidYouMeanInTheSamePassAsOtherErrors) {
+  const std::string text = edit(edit(task_manifest, R"("door_close": 0.5)", R"("door_clsoe": 0.5, "gong": 2)"),
+                                R"("steps": 100)", R"("steps": 0)");
+  EXPECT_EQ(error_of(text),
+            "[imrl.manifest.range] manifest.json:5: /steps: 0 is below the minimum 1\n"
+            "[imrl.manifest.unknown_key] manifest.json:7: /task/reward_events/door_clsoe: environment "
+            "test/bell-world-v1 has no salient event 'door_clsoe'; did you mean 'door_close'?\n"
+            "[imrl.manifest.unknown_key] manifest.json:7: /task/reward_events/gong: environment test/bell-world-v1 "
+            "has no salient event 'gong'; its events are bell, door_close, door_open, light_on\n"
+            "manifest.json: 3 errors");
+  EXPECT_EQ(error_of(edit(task_manifest, R"("environment": {"plugin": "test/bell-world-v1"})",
+                          R"("environment": {"plugin": "test/bell-world-v1", "params": {"quiet": true}})")),
+            "[imrl.manifest.unknown_key] manifest.json:7: /task/reward_events/bell: environment test/bell-world-v1 "
+            "has no salient events, so a task cannot reward any\n"
+            "[imrl.manifest.unknown_key] manifest.json:7: /task/reward_events/door_close: environment "
+            "test/bell-world-v1 has no salient events, so a task cannot reward any\n"
+            "manifest.json: 2 errors");
+}
+
+TEST(ManifestTask, ItsShapeIsChecked) {
+  const auto task_error = [](std::string_view task) {
+    return error_of(edit(task_manifest, R"({"reward_events": {"door_close": 0.5, "bell": 1}})", task));
+  };
+  EXPECT_EQ(task_error(R"({"reward_events": {}})"),
+            "[imrl.manifest.type] manifest.json:7: /task/reward_events: expected a non-empty object mapping salient "
+            "events of the environment to reward weights, found an empty object");
+  EXPECT_EQ(task_error(R"({"reward_events": {"bell": "a lot", "door_close": true}})"),
+            "[imrl.manifest.type] manifest.json:7: /task/reward_events/bell: expected a real number, found \"a lot\"\n"
+            "[imrl.manifest.type] manifest.json:7: /task/reward_events/door_close: expected a real number, found "
+            "true\nmanifest.json: 2 errors");
+  EXPECT_EQ(task_error(R"({"end_episode_on_reward": 1, "replace_world_rewrd": true})"),
+            "[imrl.manifest.unknown_key] manifest.json:7: /task/replace_world_rewrd: unknown key of task; did you mean "
+            "'replace_world_reward'?\n"
+            "[imrl.manifest.missing_key] manifest.json:7: /task/reward_events: required key is missing; expected an "
+            "object mapping salient events of the environment to reward weights, e.g. {\"door_close\": 1.0}\n"
+            "[imrl.manifest.type] manifest.json:7: /task/end_episode_on_reward: expected true or false, found 1\n"
+            "manifest.json: 3 errors");
+  // The variant's patch over an array makes an object without reward_events: a second error.
+  EXPECT_EQ(first_error_of(edit(task_manifest, R"({"reward_events": {"door_close": 0.5, "bell": 1}})", R"(["bell"])")),
+            "[imrl.manifest.type] manifest.json:7: /task: expected an object {\"reward_events\": {<event>: <weight>, "
+            "...}, \"end_episode_on_reward\": <bool>, \"replace_world_reward\": <bool>}, found an array");
+}
+
+TEST(ManifestTask, AVariantsAndASweepsEventsAreCheckedWhereTheyAreWritten) {
+  EXPECT_EQ(error_of(edit(task_manifest, R"({"replace_world_reward": true, "end_episode_on_reward": true})",
+                          R"({"reward_events": {"light_of": 1}})")),
+            "[imrl.manifest.unknown_key] manifest.json:8: /variants/replaced/task/reward_events/light_of: "
+            "environment test/bell-world-v1 has no salient event 'light_of'; did you mean 'light_on'?");
+  auto doc = json::parse(task_manifest);
+  doc.erase("variants");
+  doc["sweep"] = {{"/task/reward_events/bell", {0.5, 2}}, {"/task/reward_events/light_on", {1}}};
+  bell_worlds_made = 0;
+  fake_resolver resolver;
+  const auto m = resolve_manifest(doc, source_of(doc.dump(2)), resolver);
+  EXPECT_EQ(bell_worlds_made, 1) << "one world per distinct params, for every point";
+  ASSERT_EQ(m.variants.size(), 2U);
+  using reward = std::pair<std::string, double>;
+  EXPECT_EQ(m.variants[0].task->reward_events,
+            (std::vector<reward>{{"bell", 0.5}, {"door_close", 0.5}, {"light_on", 1.0}}));
+  EXPECT_EQ(m.variants[1].task->reward_events,
+            (std::vector<reward>{{"bell", 2.0}, {"door_close", 0.5}, {"light_on", 1.0}}));
+  doc["sweep"] = {{"/task/reward_events/bel", {1}}};
+  EXPECT_NE(error_of(doc.dump(2))
+                .find("/sweep/~1task~1reward_events~1bel/0 (in variant 'bel=1'): environment "
+                      "test/bell-world-v1 has no salient event 'bel'; did you mean 'bell'?"),
+            std::string::npos)
+      << error_of(doc.dump(2));
 }
 
 } // namespace

@@ -530,4 +530,182 @@ TEST(Runner, SweepOrdersResultsByVariantThenSeedWhateverTheJobs) {
   }
 }
 
+// --- tasks ------------------------------------------------------------------------------------
+
+// A world of episodes of six steps, whatever the action: each step pays 0.25, and step k of the
+// episode (from 1) reports ping when k is even, bell when k is a multiple of 3 and pong at k = 5.
+class chime_world final : public environment {
+public:
+  chime_world() {
+    spec_.state_count = 7;
+    spec_.action_count = 2;
+    spec_.action_names = {"a", "b"};
+    spec_.events = {"ping", "bell", "pong"};
+  }
+  const environment_spec& spec() const noexcept override { return spec_; }
+  observation reset(std::optional<std::uint64_t>) override {
+    k_ = 0;
+    return {0, {}};
+  }
+  step_result step(action_id) override {
+    ++k_;
+    event_set events;
+    if (k_ % 2 == 0) events.insert(0);
+    if (k_ % 3 == 0) events.insert(1);
+    if (k_ == 5) events.insert(2);
+    return {{k_, {}}, 0.25, events, false, k_ == 6};
+  }
+
+private:
+  environment_spec spec_;
+  state_id k_ = 0;
+};
+
+const plugin_descriptor& chime_descriptor() {
+  static const plugin_descriptor d = [] {
+    plugin_descriptor p;
+    p.kind = plugin_kind::environment;
+    p.id = "test/chime-v1";
+    p.version = "1.0.0";
+    p.summary = "rings on a fixed schedule";
+    p.make_environment = [](const nlohmann::json&) -> std::unique_ptr<environment> {
+      return std::make_unique<chime_world>();
+    };
+    return p;
+  }();
+  return d;
+}
+
+// A signal that keeps each transition's extrinsic reward and end, and gives nothing.
+struct seen_reward {
+  double reward_ext;
+  bool terminated;
+  bool truncated;
+  bool operator==(const seen_reward&) const = default;
+};
+std::vector<seen_reward>& seen_rewards() {
+  static std::vector<seen_reward> seen;
+  return seen;
+}
+
+class reward_recorder final : public motivation {
+public:
+  double reward(const transition& t) override {
+    seen_rewards().push_back({t.reward_ext, t.terminated, t.truncated});
+    return 0.0;
+  }
+  void reset() override {}
+};
+
+const plugin_descriptor& reward_recorder_descriptor() {
+  static const plugin_descriptor d = [] {
+    plugin_descriptor p;
+    p.kind = plugin_kind::motivation;
+    p.id = "test/reward-recorder-v1";
+    p.version = "1.0.0";
+    p.summary = "records the extrinsic reward it is given";
+    p.make_motivation = [](const nlohmann::json&, const motivation_context&) -> std::unique_ptr<motivation> {
+      seen_rewards().clear();
+      return std::make_unique<reward_recorder>();
+    };
+    return p;
+  }();
+  return d;
+}
+
+experiment chime_experiment(std::optional<task_settings> task) {
+  experiment e = gridworld_experiment(false, true);
+  e.environment = component_of(chime_descriptor());
+  e.motivation = {component_of(reward_recorder_descriptor())};
+  e.steps = 12;
+  e.evaluation.every = 12;
+  e.evaluation.horizon = 10;
+  e.task = std::move(task);
+  return e;
+}
+
+std::vector<double> rewards_seen() {
+  std::vector<double> rewards;
+  for (const seen_reward& s : seen_rewards())
+    rewards.push_back(s.reward_ext);
+  return rewards;
+}
+
+std::vector<double> returns_of(const run_result& r) {
+  std::vector<double> returns;
+  for (const episode_row& e : r.episodes)
+    returns.push_back(e.return_ext);
+  return returns;
+}
+
+TEST(RunnerTask, WithoutATaskTheWorldsRewardIsTheExtrinsicReward) {
+  const run_result r = run_one(chime_experiment(std::nullopt), 0, 0);
+  ASSERT_TRUE(r.ok) << r.error;
+  EXPECT_EQ(rewards_seen(), std::vector<double>(12, 0.25));
+  EXPECT_EQ(returns_of(r), (std::vector<double>{1.5, 1.5}));
+}
+
+TEST(RunnerTask, AddsTheWeightsOfTheNamedEventsOfEachStepToTheWorldsReward) {
+  // ping 0.5 and bell 1; pong is not named and earns nothing.
+  const run_result r = run_one(chime_experiment(task_settings{{{"bell", 1.0}, {"ping", 0.5}}, false, false}), 0, 0);
+  ASSERT_TRUE(r.ok) << r.error;
+  // k:             1     2 ping 3 bell 4 ping 5 pong 6 ping+bell
+  const std::vector<double> episode{0.25, 0.75, 1.25, 0.75, 0.25, 1.75};
+  std::vector<double> both = episode;
+  both.insert(both.end(), episode.begin(), episode.end());
+  EXPECT_EQ(rewards_seen(), both) << "the signals (and the learner, given the same transition) read the task's";
+  EXPECT_EQ(returns_of(r), (std::vector<double>{5.0, 5.0})) << "episodes.csv's return is the task's";
+  ASSERT_EQ(r.episodes.size(), 2U);
+  EXPECT_EQ(r.episodes[1].start_step, 6) << "the world's own episode ends stay";
+  EXPECT_TRUE(
+      std::none_of(seen_rewards().begin(), seen_rewards().end(), [](const seen_reward& s) { return s.terminated; }));
+}
+
+TEST(RunnerTask, ReplacesTheWorldsRewardWhenAsked) {
+  const run_result r = run_one(chime_experiment(task_settings{{{"bell", 1.0}, {"ping", 0.5}}, false, true}), 0, 0);
+  ASSERT_TRUE(r.ok) << r.error;
+  const std::vector<double> episode{0.0, 0.5, 1.0, 0.5, 0.0, 1.5};
+  std::vector<double> both = episode;
+  both.insert(both.end(), episode.begin(), episode.end());
+  EXPECT_EQ(rewards_seen(), both);
+  EXPECT_EQ(returns_of(r), (std::vector<double>{3.5, 3.5}));
+}
+
+TEST(RunnerTask, EndsTheEpisodeOnAStepThatEarnsATaskRewardInTrainingAndEvaluation) {
+  const run_result r = run_one(chime_experiment(task_settings{{{"bell", 2.0}}, true, false}), 0, 0);
+  ASSERT_TRUE(r.ok) << r.error;
+  // Each episode ends at its first bell (k = 3), terminated; the world is reset and counts anew.
+  const std::vector<seen_reward> episode{{0.25, false, false}, {0.25, false, false}, {2.25, true, false}};
+  std::vector<seen_reward> expected;
+  for (int i = 0; i < 4; ++i)
+    expected.insert(expected.end(), episode.begin(), episode.end());
+  EXPECT_EQ(seen_rewards(), expected);
+  ASSERT_EQ(r.episodes.size(), 4U);
+  for (std::size_t i = 0; i < r.episodes.size(); ++i) {
+    EXPECT_EQ(r.episodes[i].start_step, static_cast<std::int64_t>(3 * i));
+    EXPECT_EQ(r.episodes[i].steps, 3);
+    EXPECT_EQ(r.episodes[i].return_ext, 2.75);
+  }
+  // Evaluation's episode ends at the bell too: pong (at k = 5) is never reached, ping is at k = 2.
+  ASSERT_EQ(r.evaluation.size(), 3U);
+  EXPECT_EQ(r.evaluation[0].steps, 2);
+  EXPECT_TRUE(r.evaluation[0].achieved);
+  EXPECT_EQ(r.evaluation[1].steps, 3);
+  EXPECT_TRUE(r.evaluation[1].achieved);
+  EXPECT_FALSE(r.evaluation[2].achieved) << "pong";
+
+  const run_result plain = run_one(chime_experiment(std::nullopt), 0, 0);
+  ASSERT_TRUE(plain.ok) << plain.error;
+  ASSERT_EQ(plain.evaluation.size(), 3U);
+  EXPECT_EQ(plain.evaluation[2].steps, 5) << "without the task, the evaluation episode reaches pong";
+  EXPECT_TRUE(plain.evaluation[2].achieved);
+}
+
+TEST(RunnerTask, AnEventTheWorldNoLongerDeclaresFailsTheRun) {
+  const run_result r = run_one(chime_experiment(task_settings{{{"gong", 1.0}}, false, false}), 0, 0);
+  EXPECT_FALSE(r.ok);
+  EXPECT_EQ(r.error, "[imrl.plugin.exception] plugin test/chime-v1 threw from spec(): declares no salient event "
+                     "'gong', which it declared when the manifest was resolved");
+}
+
 } // namespace

@@ -24,17 +24,18 @@ namespace fs = std::filesystem;
 using json = nlohmann::json;
 using json_pointer = json::json_pointer;
 
-const std::array<std::string, 17> top_level_keys{
-    "name",       "description", "environment", "representation", "learner",  "motivation", "steps",
-    "seeds",      "evaluation",  "output",      "plugin_path",    "run_base", "variants",   "baseline",
-    "occupancy",  "sweep",       "sweep_mode"};
+const std::array<std::string, 18> top_level_keys{
+    "name",     "description", "environment", "representation", "learner", "motivation",
+    "steps",    "seeds",       "evaluation",  "task",           "output",  "plugin_path",
+    "run_base", "variants",    "baseline",    "occupancy",      "sweep",   "sweep_mode"};
 /// What a variant may change; the other top-level keys describe the whole manifest.
-const std::array<std::string, 6> experiment_keys{"environment", "representation", "learner",
-                                                 "motivation",  "steps",          "evaluation"};
+const std::array<std::string, 7> experiment_keys{"environment", "representation", "learner", "motivation",
+                                                 "steps",       "evaluation",     "task"};
 const std::array<std::string, 2> component_keys{"plugin", "params"};
 const std::array<std::string, 5> signal_keys{"plugin", "params", "weight", "normalize", "decay"};
 const std::array<std::string, 3> seeds_keys{"count", "list", "root"};
 const std::array<std::string, 2> occupancy_keys{"features", "from"};
+const std::array<std::string, 3> task_keys{"reward_events", "end_episode_on_reward", "replace_world_reward"};
 
 /// Deeper than this, a manifest (or an override's value) is refused before it is parsed.
 constexpr std::size_t max_manifest_depth = 100;
@@ -58,6 +59,11 @@ const param_spec seed_count_spec{
     .name = "count", .type = param_type::integer, .default_json = "", .min = 1, .max = max_seed_count};
 const param_spec seed_index_spec{.name = "seed", .type = param_type::integer, .default_json = "0", .min = 0};
 const param_spec occupancy_from_spec{.name = "from", .type = param_type::real, .default_json = "0.75", .min = 0, .max = 1};
+const param_spec reward_weight_spec{.name = "weight", .type = param_type::real, .default_json = "1.0"};
+const param_spec end_episode_spec{
+    .name = "end_episode_on_reward", .type = param_type::boolean, .default_json = "false"};
+const param_spec replace_reward_spec{
+    .name = "replace_world_reward", .type = param_type::boolean, .default_json = "false"};
 const std::array<param_spec, 5> evaluation_specs{{
     {.name = "enabled", .type = param_type::boolean, .default_json = "true"},
     {.name = "every", .type = param_type::integer, .default_json = "250", .min = 1},
@@ -106,9 +112,25 @@ public:
     return plugin;
   }
 
+  /// The salient-event catalogue of environment `world`, read from an instance made with its
+  /// params (once per distinct plugin and params: a sweep over a signal does not make more).
+  const std::vector<std::string>& events_of(const component& world, const manifest_checker& check) {
+    const std::string key = world.plugin + '\n' + world.params.dump();
+    if (const auto found = catalogues_.find(key); found != catalogues_.end()) return found->second;
+    std::vector<std::string> events;
+    try {
+      const std::shared_ptr<environment> instance = world.library->make_environment(world.params);
+      events = guarded(world.plugin, "spec", -1, [&] { return instance->spec().events; });
+    } catch (const user_error& e) {
+      check.fail(e.id(), json_pointer("/environment"), message_of(e));
+    }
+    return catalogues_.emplace(key, std::move(events)).first->second;
+  }
+
 private:
   plugin_resolver& resolver_;
   std::map<std::string, std::shared_ptr<const loaded_plugin>, std::less<>> plugins_;
+  std::map<std::string, std::vector<std::string>, std::less<>> catalogues_;
 };
 
 std::vector<std::string> names_of(std::span<const param_spec> specs) {
@@ -248,6 +270,69 @@ void check_capabilities(const experiment& e, const manifest_checker& check) {
                            skill_policy_capability, e.learner.plugin));
 }
 
+/// The top-level `task`'s shape: which events it rewards and how much, and its two switches.
+task_settings resolve_task(const json& given, const manifest_checker& check) {
+  const json_pointer where("/task");
+  if (!given.is_object())
+    check.fail("manifest.type", where,
+               fmt::format(R"(expected an object {{"reward_events": {{<event>: <weight>, ...}}, )"
+                           R"("end_episode_on_reward": <bool>, "replace_world_reward": <bool>}}, found {})",
+                           describe_value(given)));
+  check.check_keys(given, where, task_keys, "unknown key of task");
+  task_settings task;
+  bool ok = check.part([&] {
+    if (!given.contains("reward_events"))
+      check.fail("manifest.missing_key", where / "reward_events",
+                 "required key is missing; expected an object mapping salient events of the environment to "
+                 "reward weights, e.g. {\"door_close\": 1.0}");
+    const json& events = given["reward_events"];
+    if (!events.is_object() || events.empty())
+      check.fail("manifest.type", where / "reward_events",
+                 fmt::format("expected a non-empty object mapping salient events of the environment to reward "
+                             "weights, found {}",
+                             events.is_object() ? "an empty object" : describe_value(events)));
+    bool weights_ok = true;
+    for (const auto& item : events.items())
+      weights_ok &= check.part([&] {
+        task.reward_events.emplace_back(
+            item.key(),
+            check.checked_value(reward_weight_spec, item.value(), where / "reward_events" / item.key()).get<double>());
+      });
+    if (!weights_ok) check.abandon();
+  });
+  const auto read_flag = [&](const param_spec& spec, bool& flag) {
+    return check.part([&] {
+      if (given.contains(spec.name)) flag = check.checked_value(spec, given[spec.name], where / spec.name).get<bool>();
+    });
+  };
+  ok &= read_flag(end_episode_spec, task.end_episode_on_reward);
+  ok &= read_flag(replace_reward_spec, task.replace_world_reward);
+  if (!ok) check.abandon();
+  return task;
+}
+
+/// Refuses a task that names an event the environment does not declare, each with did-you-mean.
+void check_task_events(const experiment& e, const manifest_checker& check, plugin_cache& plugins) {
+  if (!e.task) return;
+  const std::vector<std::string>& catalogue = plugins.events_of(e.environment, check);
+  bool ok = true;
+  for (const auto& reward : e.task->reward_events) {
+    const std::string& name = reward.first;
+    if (std::find(catalogue.begin(), catalogue.end(), name) != catalogue.end()) continue;
+    ok &= check.part([&] {
+      const auto close = did_you_mean(name, catalogue);
+      check.fail("manifest.unknown_key", json_pointer("/task/reward_events") / name,
+                 close               ? fmt::format("environment {} has no salient event '{}'; did you mean '{}'?",
+                                                   e.environment.plugin, name, *close)
+                 : catalogue.empty() ? fmt::format("environment {} has no salient events, so a task cannot reward any",
+                                                   e.environment.plugin)
+                                     : fmt::format("environment {} has no salient event '{}'; its events are {}",
+                                                   e.environment.plugin, name, fmt::join(catalogue, ", ")));
+    });
+  }
+  if (!ok) check.abandon();
+}
+
 /// "state ids", "dense features or sparse features", ...: the observation parts of `parts`.
 std::string parts_text(std::uint32_t parts) {
   std::vector<std::string_view> names;
@@ -335,10 +420,11 @@ experiment resolve_experiment(const json& doc, std::string variant, const manife
 
   // Each part is checked even when another failed; the capabilities, which need every component,
   // only when none did.
-  bool ok = check.part([&] {
+  const bool environment_ok = check.part([&] {
     e.environment = resolve_component(required("environment", R"(an object {"plugin": <id>, "params": {...}})"),
                                       json_pointer("/environment"), plugin_kind::environment, check, plugins);
   });
+  bool ok = environment_ok;
   ok &= check.part([&] {
     if (doc.contains("representation"))
       e.representation = resolve_component(doc["representation"], json_pointer("/representation"),
@@ -382,6 +468,12 @@ experiment resolve_experiment(const json& doc, std::string variant, const manife
         evaluation["policy"] == "skill" ? policy_request::kind::skill : policy_request::kind::behavior;
     e.evaluation.epsilon = evaluation["epsilon"].get<double>();
   });
+  const bool task_ok = check.part([&] {
+    if (doc.contains("task")) e.task = resolve_task(doc["task"], check);
+  });
+  ok &= task_ok;
+  // The task's events need only the environment and the task.
+  if (environment_ok && task_ok) ok &= check.part([&] { check_task_events(e, check, plugins); });
 
   if (!ok) check.abandon();
   check_capabilities(e, check);
@@ -419,6 +511,15 @@ json experiment_json(const experiment& e) {
   // Absent rather than null without one, so that the resolved manifests of experiments without a
   // layer read as they did before layers existed.
   if (e.representation) keys["representation"] = component_json(*e.representation);
+  // Absent without one too: the resolved manifests of experiments without a task are unchanged.
+  if (e.task) {
+    json events = json::object();
+    for (const auto& reward : e.task->reward_events)
+      events[reward.first] = reward.second;
+    keys["task"] = {{"reward_events", std::move(events)},
+                    {"end_episode_on_reward", e.task->end_episode_on_reward},
+                    {"replace_world_reward", e.task->replace_world_reward}};
+  }
   return keys;
 }
 

@@ -5,6 +5,7 @@
 
 #include "isolation.hpp"
 #include "learner_reports.hpp"
+#include "task_world.hpp"
 
 #include <imrl/random.hpp>
 
@@ -145,7 +146,7 @@ struct run_components {
 };
 
 run_components::run_components(const experiment& exp, std::uint64_t seed) {
-  env = exp.environment.library->make_environment(exp.environment.params);
+  env = with_task(exp.environment.library->make_environment(exp.environment.params), exp.task, exp.environment.plugin);
   const environment_spec& world = env->spec();
   given = &world;
   if (exp.representation) {
@@ -270,13 +271,14 @@ private:
   std::vector<std::int64_t> counts_;
 };
 
-/// Evaluates the current agent without letting it learn, on its own environment instance and its
-/// own random streams, so that training never sees that it happened.
+/// Evaluates the current agent without letting it learn, on its own environment instance (with the
+/// run's task, if any) and its own random streams, so that training never sees that it happened.
 class evaluator {
 public:
   /// `given` is what the learner reads: the spec that `layer`'s encodings lie in.
   evaluator(const experiment& exp, std::uint64_t seed, const environment_spec& given)
-      : exp_(exp), env_(exp.environment.library->make_environment(exp.environment.params)),
+      : exp_(exp), env_(with_task(exp.environment.library->make_environment(exp.environment.params), exp.task,
+                                  exp.environment.plugin)),
         stream_(derive_seed(seed, "evaluation")), world_buffer_(buffer_for(env_->spec())),
         layer_buffer_(buffer_for(given)), first_(env_->spec().events.size()) {}
 

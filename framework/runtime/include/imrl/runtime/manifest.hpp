@@ -17,6 +17,7 @@
 #include <optional>
 #include <string>
 #include <string_view>
+#include <utility>
 #include <vector>
 
 namespace imrl::runtime {
@@ -69,6 +70,18 @@ struct occupancy_settings {
 };
 inline constexpr std::int64_t max_occupancy_values = 4096;
 
+/// A task (manifest key `task`): salient events of the world turned into extrinsic reward. At each
+/// step the task's reward is the sum of the weights of the step's events it names; it is added to
+/// the world's own reward, or replaces it. With end_episode_on_reward a step that earns a task
+/// reward (any named event occurs) ends the episode as terminated. Training and evaluation follow
+/// it alike.
+struct task_settings {
+  /// Event name -> weight, in name order; names are in the world's catalogue.
+  std::vector<std::pair<std::string, double>> reward_events;
+  bool end_episode_on_reward = false;
+  bool replace_world_reward = false;
+};
+
 /// One variant, fully resolved: what one run needs.
 struct experiment {
   std::string variant;   ///< "base" for the base manifest, else the variant's name
@@ -80,6 +93,7 @@ struct experiment {
   std::vector<component> motivation;
   std::int64_t steps = 0;
   evaluation_settings evaluation;
+  std::optional<task_settings> task; ///< absent: the world's own reward
   occupancy_settings occupancy; ///< the manifest's, the same for every variant
   /// A point of the manifest's sweep only: the variant it is combined with ("base" or a named
   /// variant), and its values, pointer (as the sweep writes it) -> value. Empty otherwise.
@@ -107,12 +121,15 @@ struct manifest {
 /// misses. Ids: "manifest.unknown_key", "manifest.missing_key", "manifest.type", "manifest.range",
 /// "manifest.choice", "manifest.kind", "manifest.capability", "manifest.reads", "manifest.variant",
 /// "manifest.conflict" and "manifest.duplicate" (seeds, sweep), "manifest.sweep", "manifest.nothing_to_run", and the
-/// resolver's own ("registry.unknown_id", ...) prefixed with where the id is written.
+/// resolver's own ("registry.unknown_id", ...) prefixed with where the id is written. With a
+/// `task`, the environment is created once per distinct (plugin, params) to read its event
+/// catalogue; an exception from it is reported as its "plugin.exception" at /environment.
 ///
 /// Numbers: an integer is accepted where a real is expected, and a real with no fractional part
 /// (2.0, 1e3) where an integer is; params and the resolved manifest hold them converted to the
 /// expected type. The base is validated as a complete experiment even when run_base is false. A
-/// variant may change only environment, learner, motivation, steps and evaluation; an error in a
+/// variant may change only environment, representation, learner, motivation, steps, evaluation and
+/// task; an error in a
 /// value its patch sets points into the patch (/variants/<name>/...), an error in a base value
 /// that only the variant rejects points at the base value and adds "(in variant '<name>')".
 /// Evaluation policy "skill" is refused for a learner without skill_policy_capability only while
