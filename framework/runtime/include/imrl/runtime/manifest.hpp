@@ -129,9 +129,9 @@ struct manifest {
 /// (2.0, 1e3) where an integer is; params and the resolved manifest hold them converted to the
 /// expected type. The base is validated as a complete experiment even when run_base is false. A
 /// variant may change only environment, representation, learner, motivation, steps, evaluation and
-/// task; an error in a
-/// value its patch sets points into the patch (/variants/<name>/...), an error in a base value
-/// that only the variant rejects points at the base value and adds "(in variant '<name>')".
+/// task; an error in a value its patch sets points into the patch (/variants/<name>/...), an error
+/// in a base value that only the variant rejects points at the base value and adds "(in variant
+/// '<name>')".
 /// Evaluation policy "skill" is refused for a learner without skill_policy_capability only while
 /// evaluation is enabled. A `sweep` maps pointers into the experiment keys to lists of values;
 /// every point (the product of the lists, or with sweep_mode "zip" the lists paired) is resolved
