@@ -373,6 +373,16 @@ TEST_F(e2e, ATaskTurnsAnEventIntoTheExtrinsicRewardOfEpisodesCsv) {
   EXPECT_TRUE(std::all_of(returns.begin(), returns.end(), [](double r) { return r == 0.0 || r == 3.5; }));
   EXPECT_GT(std::count(returns.begin(), returns.end(), 3.5), 2);
 
+  // Two seeds on one thread and on two give the same bits, as without a task.
+  const std::string task = " --set '/task={\"reward_events\": {\"goal\": 2.5, \"switch\": 0.25}, "
+                           "\"end_episode_on_reward\": true}' --set '/variants={}' --seeds 2 --no-plot --out ";
+  const auto one = host("run " + data("gridworld-small.json") + task + "'" + out("one").string() + "' --jobs 1");
+  const auto two = host("run " + data("gridworld-small.json") + task + "'" + out("two").string() + "' --jobs 2");
+  ASSERT_EQ(one.status, 0) << one.output;
+  ASSERT_EQ(two.status, 0) << two.output;
+  for (const char* f : deterministic_files)
+    EXPECT_EQ(read(out("one") / f), read(out("two") / f)) << f;
+
   const auto resolved = nlohmann::json::parse(read(out("task") / "manifest.resolved.json"));
   EXPECT_EQ(resolved.at("task").dump(),
             R"({"end_episode_on_reward":false,"replace_world_reward":false,"reward_events":{"goal":2.5}})");

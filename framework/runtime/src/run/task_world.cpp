@@ -14,11 +14,17 @@
 namespace imrl::runtime {
 namespace {
 
+/// The world with the task's reward (and end) written into each step's result; see with_task.
 class task_world final : public environment {
 public:
   task_world(std::shared_ptr<environment> world, const task_settings& task, std::string_view world_id)
       : world_(std::move(world)), end_episode_(task.end_episode_on_reward), replace_(task.replace_world_reward) {
     const std::vector<std::string>& catalogue = world_->spec().events;
+    // Before the runner's own check of the spec: an event past max_events has no bit of its own.
+    if (catalogue.size() > static_cast<std::size_t>(max_events))
+      throw plugin_error(
+          std::string(world_id), "spec",
+          fmt::format("declares {} salient events; at most {} are supported", catalogue.size(), max_events));
     for (const auto& reward : task.reward_events) {
       const auto found = std::find(catalogue.begin(), catalogue.end(), reward.first);
       if (found == catalogue.end())
