@@ -15,7 +15,8 @@
 # CONFORMANCE, when given, is a GoogleTest program linked with imrl::conformance, which sees the
 # plugin library's path as IMRL_PLUGIN_FILE (see imrl/conformance/gtest.hpp); without it, the test
 # runs `imrl check` on the plugin library, with CHECK_PARAMS (a JSON object) as its --params when
-# the defaults alone cannot make an object (a parameter that names a file, say).
+# the defaults alone cannot make an object (a parameter that names a file, say), and with
+# IMRL_CHECK_TIMEOUT (seconds, when set) as each check's time limit instead of its 10 s.
 include_guard(GLOBAL)
 
 # GCC marks some libstdc++ template statics (e.g. std::to_string's digit table) STB_GNU_UNIQUE,
@@ -110,6 +111,10 @@ function(imrl_add_plugin)
       set(check_params)
       if(arg_CHECK_PARAMS)
         set(check_params --params ${arg_CHECK_PARAMS})
+      endif()
+      # A sanitizer build runs the checks several times slower than the 10 s each is given.
+      if(IMRL_CHECK_TIMEOUT)
+        list(APPEND check_params --timeout ${IMRL_CHECK_TIMEOUT})
       endif()
       add_test(NAME ${arg_NAME}.conformance COMMAND ${host} check ${check_params} $<TARGET_FILE:${module}>)
     endif()

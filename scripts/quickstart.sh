@@ -59,7 +59,7 @@ else
     -DCMAKE_CXX_COMPILER=clang++-14 \
     -DCMAKE_CXX_FLAGS="-fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer" \
     -DCMAKE_EXE_LINKER_FLAGS="$link_flags" -DCMAKE_SHARED_LINKER_FLAGS="$link_flags" \
-    -DCMAKE_MODULE_LINKER_FLAGS="$link_flags"
+    -DCMAKE_MODULE_LINKER_FLAGS="$link_flags" -DIMRL_CHECK_TIMEOUT=60
   cmake --build build-sanitize -j "$jobs"
   # Leak checking runs at each test program's exit and, in the plugin lifetime test, right after
   # plugins are unloaded.
