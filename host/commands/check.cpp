@@ -62,7 +62,7 @@ conformance::options options_of(const check_settings& s) {
   opts.only = s.only;
   for (const plugin_kind kind :
        {plugin_kind::environment, plugin_kind::learner, plugin_kind::motivation, plugin_kind::representation})
-    if (s.kind == conformance::kind_name(kind)) opts.expected_kind = kind;
+    if (s.kind == to_string(kind)) opts.expected_kind = kind;
   return opts;
 }
 

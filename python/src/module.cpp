@@ -24,38 +24,6 @@ namespace imrl::python {
 
 namespace {
 
-std::string_view type_name(param_type type) {
-  switch (type) {
-  case param_type::real:
-    return "real";
-  case param_type::integer:
-    return "integer";
-  case param_type::boolean:
-    return "boolean";
-  case param_type::string:
-    return "string";
-  case param_type::array:
-    return "array";
-  case param_type::object:
-    return "object";
-  }
-  return "unknown";
-}
-
-std::string_view kind_name(plugin_kind kind) {
-  switch (kind) {
-  case plugin_kind::environment:
-    return "environment";
-  case plugin_kind::learner:
-    return "learner";
-  case plugin_kind::motivation:
-    return "motivation";
-  case plugin_kind::representation:
-    return "representation";
-  }
-  return "unknown";
-}
-
 py::list strings(std::span<const char* const> items) {
   py::list list;
   for (const char* item : items)
@@ -78,7 +46,7 @@ public:
     for (const param_spec& p : d.params) {
       py::dict param;
       param["name"] = p.name;
-      param["type"] = type_name(p.type);
+      param["type"] = to_string(p.type);
       param["default"] = to_python(nlohmann::json::parse(p.default_json));
       param["min"] = p.min;
       param["max"] = p.max;
@@ -95,7 +63,7 @@ public:
     }
     py::dict out;
     out["id"] = d.id;
-    out["kind"] = kind_name(d.kind);
+    out["kind"] = to_string(d.kind);
     out["version"] = d.version;
     out["summary"] = d.summary;
     out["path"] = plugin->path();

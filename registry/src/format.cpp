@@ -10,28 +10,6 @@ namespace imrl::registry {
 
 namespace {
 
-std::string_view kind_name(plugin_kind kind) {
-  switch (kind) {
-  case plugin_kind::environment: return "environment";
-  case plugin_kind::learner: return "learner";
-  case plugin_kind::motivation: return "motivation";
-  case plugin_kind::representation: return "representation";
-  }
-  return "unknown";
-}
-
-std::string_view type_name(param_type type) {
-  switch (type) {
-  case param_type::real: return "real";
-  case param_type::integer: return "integer";
-  case param_type::boolean: return "boolean";
-  case param_type::string: return "string";
-  case param_type::array: return "array";
-  case param_type::object: return "object";
-  }
-  return "unknown";
-}
-
 std::string text(const char* s) { return s != nullptr ? s : ""; }
 
 std::vector<std::string> strings_of(std::span<const char* const> list) {
@@ -112,7 +90,7 @@ nlohmann::json to_json(const std::vector<entry>& entries) {
     if (e.status == entry_status::ok) {
       const plugin_descriptor& d = e.plugin->descriptor();
       item["id"] = e.id;
-      item["kind"] = kind_name(d.kind);
+      item["kind"] = to_string(d.kind);
       item["version"] = text(d.version);
       item["summary"] = text(d.summary);
       item["path"] = e.path.string();
@@ -138,7 +116,7 @@ std::string format_table(const std::vector<entry>& entries) {
   for (const entry& e : entries) {
     if (e.status == entry_status::ok) {
       const plugin_descriptor& d = e.plugin->descriptor();
-      rows.push_back({e.id, std::string(kind_name(d.kind)), text(d.version), text(d.summary), e.path.string()});
+      rows.push_back({e.id, std::string(to_string(d.kind)), text(d.version), text(d.summary), e.path.string()});
     } else {
       broken += fmt::format("  {}: {}\n", e.path.string(), e.error);
     }
@@ -149,7 +127,7 @@ std::string format_table(const std::vector<entry>& entries) {
 }
 
 std::string format_parameters(const plugin_descriptor& d) {
-  std::string out = fmt::format("{}  {}  {}  {}\nprovides: {}\nneeds: {}\n", text(d.id), kind_name(d.kind),
+  std::string out = fmt::format("{}  {}  {}  {}\nprovides: {}\nneeds: {}\n", text(d.id), to_string(d.kind),
                                 text(d.version), text(d.summary), list_or_nothing(d.provides), list_or_nothing(d.needs));
   if (reads_matter(d.kind)) out += fmt::format("reads: {}\n", parts_line(d.reads));
   if (yields_matter(d.kind)) out += fmt::format("yields: {}\n", parts_line(d.yields));
@@ -157,7 +135,7 @@ std::string format_parameters(const plugin_descriptor& d) {
   if (d.params.empty()) return out + "no parameters\n";
   std::vector<std::vector<std::string>> rows{{"NAME", "TYPE", "DEFAULT", "RANGE", "UNIT", "DESCRIPTION"}};
   for (const param_spec& p : d.params)
-    rows.push_back({text(p.name), std::string(type_name(p.type)), text(p.default_json), range_of(p), text(p.unit),
+    rows.push_back({text(p.name), std::string(to_string(p.type)), text(p.default_json), range_of(p), text(p.unit),
                     text(p.description)});
   return out + aligned(rows);
 }

@@ -16,6 +16,7 @@
 #include <limits>
 #include <memory>
 #include <span>
+#include <string_view>
 
 namespace imrl {
 
@@ -56,6 +57,17 @@ inline constexpr build_fingerprint this_build_fingerprint{
 
 enum class plugin_kind : std::uint32_t { environment = 1, learner = 2, motivation = 3, representation = 4 };
 
+/// The kind as manifests, listings and messages name it.
+[[nodiscard]] constexpr std::string_view to_string(plugin_kind kind) noexcept {
+  switch (kind) {
+  case plugin_kind::environment: return "environment";
+  case plugin_kind::learner: return "learner";
+  case plugin_kind::motivation: return "motivation";
+  case plugin_kind::representation: return "representation";
+  }
+  return "unknown";
+}
+
 enum class param_type : std::uint32_t {
   real,    ///< JSON number; checked against [min, max]
   integer, ///< JSON integer; checked against [min, max]
@@ -64,6 +76,19 @@ enum class param_type : std::uint32_t {
   array,   ///< JSON array, checked by the plugin itself
   object,  ///< JSON object, checked by the plugin itself (ABI 1.1)
 };
+
+/// The type as `imrl describe` and the schema's documentation name it.
+[[nodiscard]] constexpr std::string_view to_string(param_type type) noexcept {
+  switch (type) {
+  case param_type::real: return "real";
+  case param_type::integer: return "integer";
+  case param_type::boolean: return "boolean";
+  case param_type::string: return "string";
+  case param_type::array: return "array";
+  case param_type::object: return "object";
+  }
+  return "unknown";
+}
 
 inline constexpr double unbounded = std::numeric_limits<double>::infinity();
 

@@ -262,7 +262,7 @@ bool repeats_itself(check_context& ctx, const json& params, std::uint64_t seed, 
 std::string not_repeatable(plugin_kind kind) {
   return fmt::format("the plugin does not repeat a run from the same seed (see {}.determinism), and independence "
                      "is judged by repeating runs",
-                     kind_name(kind));
+                     to_string(kind));
 }
 
 } // namespace
@@ -357,9 +357,9 @@ child_outcome plugin_descriptor_fields(check_context& ctx) {
          {plugin_kind::representation, has_1_1_fields && d.make_representation != nullptr}}};
     for (const auto& [k, set] : factories) {
       if (k == d.kind && !set)
-        problems.push_back(fmt::format("kind is {} but make_{} is not set", kind_name(k), kind_name(k)));
+        problems.push_back(fmt::format("kind is {} but make_{} is not set", to_string(k), to_string(k)));
       if (k != d.kind && set)
-        problems.push_back(fmt::format("kind is {} but make_{} is set too", kind_name(d.kind), kind_name(k)));
+        problems.push_back(fmt::format("kind is {} but make_{} is set too", to_string(d.kind), to_string(k)));
     }
   }
   std::set<std::string_view> names;

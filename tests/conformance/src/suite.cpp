@@ -143,20 +143,6 @@ std::string_view to_string(verdict v) noexcept {
   return "fail";
 }
 
-std::string_view kind_name(plugin_kind kind) noexcept {
-  switch (kind) {
-  case plugin_kind::environment:
-    return "environment";
-  case plugin_kind::learner:
-    return "learner";
-  case plugin_kind::motivation:
-    return "motivation";
-  case plugin_kind::representation:
-    return "representation";
-  }
-  return "unknown";
-}
-
 const std::vector<check_info>& catalogue() {
   static const std::vector<check_info> infos = [] {
     std::vector<check_info> out;
@@ -200,8 +186,8 @@ plugin_report check_plugin(const std::filesystem::path& path, const options& opt
   report.kind = found.kind;
   if (opts.expected_kind && found.kind && *found.kind != *opts.expected_kind) {
     found.load.result = verdict::fail;
-    found.load.expected = fmt::format("a plugin of kind {}", kind_name(*opts.expected_kind));
-    found.load.actual = fmt::format("{} declares kind {}", found.id, kind_name(*found.kind));
+    found.load.expected = fmt::format("a plugin of kind {}", to_string(*opts.expected_kind));
+    found.load.actual = fmt::format("{} declares kind {}", found.id, to_string(*found.kind));
     found.load.cause = "the KIND given to imrl_add_plugin (or imrl check --kind) and the descriptor's kind disagree: "
                        "fix whichever is wrong";
   }
@@ -233,14 +219,14 @@ nlohmann::json to_json(const plugin_report& report) {
   }
   return {{"plugin", report.path.string()},
           {"id", report.id.empty() ? nlohmann::json() : nlohmann::json(report.id)},
-          {"kind", report.kind ? nlohmann::json(kind_name(*report.kind)) : nlohmann::json()},
+          {"kind", report.kind ? nlohmann::json(to_string(*report.kind)) : nlohmann::json()},
           {"passed", report.passed()},
           {"checks", std::move(checks)}};
 }
 
 std::string format_report(const plugin_report& report) {
   std::string text = fmt::format("{} ({}, {})\n", report.id.empty() ? "?" : report.id,
-                                 report.kind ? kind_name(*report.kind) : "kind unknown", report.path.string());
+                                 report.kind ? to_string(*report.kind) : "kind unknown", report.path.string());
   std::size_t width = 0;
   for (const check_result& c : report.checks)
     width = std::max(width, c.name.size());

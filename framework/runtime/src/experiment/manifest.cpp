@@ -72,20 +72,6 @@ const std::array<param_spec, 5> evaluation_specs{{
     {.name = "epsilon", .type = param_type::real, .default_json = "0.0", .min = 0, .max = 1},
 }};
 
-const char* kind_name(plugin_kind kind) {
-  switch (kind) {
-  case plugin_kind::environment:
-    return "an environment";
-  case plugin_kind::learner:
-    return "a learner";
-  case plugin_kind::motivation:
-    return "a motivation";
-  case plugin_kind::representation:
-    return "a representation";
-  }
-  return "an unknown kind of";
-}
-
 /// The message of `e` without the "[imrl.<id>] " that user_error puts in front.
 std::string message_of(const user_error& e) {
   const std::string_view what = e.what();
@@ -185,9 +171,7 @@ component resolve_component(const json& value, const json_pointer& where, plugin
   result.plugin = id.get<std::string>();
   result.library = plugins.resolve(result.plugin, where / "plugin", check);
   if (result.library->kind() != kind)
-    check.fail("manifest.kind", where / "plugin",
-               fmt::format("{} is {} plugin, not {} plugin", result.plugin, kind_name(result.library->kind()),
-                           kind_name(kind)));
+    check.fail("manifest.kind", where / "plugin", kind_mismatch(result.plugin, result.library->kind(), kind));
 
   const auto& descriptor = result.library->descriptor();
   bool ok = check.part([&] {

@@ -23,26 +23,6 @@ bool abi_compatible(std::uint32_t abi_major, std::uint32_t abi_minor) {
   return abi_major == IMRL_ABI_MAJOR && abi_minor <= IMRL_ABI_MINOR;
 }
 
-std::string_view kind_name(plugin_kind kind) {
-  switch (kind) {
-  case plugin_kind::environment: return "environment";
-  case plugin_kind::learner: return "learner";
-  case plugin_kind::motivation: return "motivation";
-  case plugin_kind::representation: return "representation";
-  }
-  return "unknown";
-}
-
-std::string_view kind_with_article(plugin_kind kind) {
-  switch (kind) {
-  case plugin_kind::environment: return "an environment";
-  case plugin_kind::learner: return "a learner";
-  case plugin_kind::motivation: return "a motivation";
-  case plugin_kind::representation: return "a representation";
-  }
-  return "an unknown kind of";
-}
-
 std::string range_text(double min, double max) {
   return fmt::format("[{}, {}]", min, max);
 }
@@ -242,7 +222,7 @@ std::optional<std::string> descriptor_problem(const plugin_descriptor& d) {
                        d.yields & ~known_parts);
   if ((d.kind == plugin_kind::environment || d.kind == plugin_kind::representation) && d.yields == 0)
     return fmt::format("kind is {} but yields is empty: it must yield state ids, dense features or sparse features",
-                       kind_name(d.kind));
+                       to_string(d.kind));
   if (auto problem = capability_problem(d.provides, "provides")) return problem;
   if (auto problem = capability_problem(d.needs, "needs")) return problem;
 
@@ -257,8 +237,8 @@ std::optional<std::string> descriptor_problem(const plugin_descriptor& d) {
       factory{plugin_kind::motivation, "make_motivation", d.make_motivation != nullptr},
       factory{plugin_kind::representation, "make_representation", d.make_representation != nullptr}};
   for (const factory& f : factories) {
-    if (f.kind == d.kind && !f.set) return fmt::format("kind is {} but {} is not set", kind_name(d.kind), f.name);
-    if (f.kind != d.kind && f.set) return fmt::format("kind is {} but {} is also set", kind_name(d.kind), f.name);
+    if (f.kind == d.kind && !f.set) return fmt::format("kind is {} but {} is not set", to_string(d.kind), f.name);
+    if (f.kind != d.kind && f.set) return fmt::format("kind is {} but {} is also set", to_string(d.kind), f.name);
   }
   return std::nullopt;
 }
@@ -302,8 +282,7 @@ namespace {
 
 void require_kind(const loaded_plugin& plugin, plugin_kind wanted) {
   if (plugin.kind() != wanted)
-    throw user_error("loader.wrong_kind", fmt::format("plugin {} is {} plugin, not {} plugin", plugin.id(),
-                                                      kind_with_article(plugin.kind()), kind_with_article(wanted)));
+    throw user_error("loader.wrong_kind", "plugin " + kind_mismatch(plugin.id(), plugin.kind(), wanted));
 }
 
 } // namespace
@@ -339,5 +318,14 @@ plugin_error::plugin_error(std::string plugin_id, std::string call, const std::s
                  step >= 0 ? fmt::format("plugin {} threw from {}() at step {}: {}", plugin_id, call, step, what)
                            : fmt::format("plugin {} threw from {}(): {}", plugin_id, call, what)),
       plugin_id_(std::move(plugin_id)), call_(std::move(call)) {}
+
+std::string kind_mismatch(std::string_view id, plugin_kind is, plugin_kind wanted) {
+  const auto with_article = [](plugin_kind kind) {
+    const std::string_view name = to_string(kind);
+    return fmt::format("{} {}", std::string_view("aeiou").find(name.front()) != std::string_view::npos ? "an" : "a",
+                       name);
+  };
+  return fmt::format("{} is {} plugin, not {} plugin", id, with_article(is), with_article(wanted));
+}
 
 } // namespace imrl::runtime

@@ -27,6 +27,9 @@ private:
   std::string plugin_id_;
 };
 
+/// "<id> is a learner plugin, not an environment plugin": the refusal of a plugin of another kind.
+[[nodiscard]] std::string kind_mismatch(std::string_view id, plugin_kind is, plugin_kind wanted);
+
 /// A plugin whose descriptor has been checked: from a shared library, or linked into this binary
 /// (tests, static benchmarks). Every object it creates holds a reference to it, so the library
 /// stays loaded for as long as any of its objects lives (Boost.DLL's lifetime rule).

@@ -95,9 +95,6 @@ struct probe_result {
 [[nodiscard]] check_result run_check(const std::filesystem::path& path, std::string_view name,
                                      const options& opts = {});
 
-/// "environment", "learner" or "motivation".
-[[nodiscard]] std::string_view kind_name(plugin_kind kind) noexcept;
-
 /// The report as JSON: {"plugin", "id", "kind", "passed", "checks": [{"name", "description",
 /// "result", "expected", "actual", "cause", "output", "seconds"}]}; empty fields are left out.
 [[nodiscard]] nlohmann::json to_json(const plugin_report& report);
