@@ -4,8 +4,6 @@
 
 #include <imrl/random.hpp>
 
-#include <fmt/format.h>
-
 #include <cstring>
 #include <stdexcept>
 
@@ -58,6 +56,8 @@ py::object world::representation_report() const {
 void world::make_layer(std::uint64_t seed) {
   layer_ = request_->plugin->make_representation(
       request_->params, representation_context{env_->spec(), derive_seed(seed, "representation")});
+  const encoding_spec& e = layer_->spec();
+  encoded_.emplace(e.state_count, e.features.size(), e.sparse_features);
 }
 
 py::object world::observation_value(const observation& obs) const {
@@ -106,17 +106,10 @@ py::object world::info(const observation& obs, event_set events) const {
 std::pair<py::object, py::object> world::seen(const observation& obs, event_set events) {
   if (!layer_) return {observation_value(obs), info(obs, events)};
   const std::string_view layer_id = request_->plugin->id();
-  const observation encoded = runtime::guarded(layer_id, "encode", -1, [&] { return layer_->encode(obs); });
-  const encoding_spec& e = layer_->spec();
-  // Checked, as the runner's buffers check them: an index beyond the space would be written outside
-  // the observation's vector.
-  if (e.state_count > 0 && encoded.state >= e.state_count)
-    throw runtime::plugin_error(std::string(layer_id), "encode",
-                                fmt::format("returned state {} outside [0, {})", encoded.state, e.state_count));
-  for (const feature_index i : encoded.active)
-    if (i >= e.sparse_features)
-      throw runtime::plugin_error(std::string(layer_id), "encode",
-                                  fmt::format("returned active index {} outside [0, {})", i, e.sparse_features));
+  // Checked as the runner checks it: an index beyond the space would be written outside the
+  // observation's vector.
+  const observation encoded = encoded_->hold(
+      runtime::guarded(layer_id, "encode", -1, [&] { return layer_->encode(obs); }), layer_id, "encode", -1);
   return {observation_value(encoded), info(encoded, events)};
 }
 

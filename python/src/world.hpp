@@ -3,6 +3,7 @@
 /// representation, its observations pass through the layer as in a training run.
 
 #include <imrl/environment.hpp>
+#include <imrl/runtime/observation_buffer.hpp>
 #include <imrl/representation.hpp>
 #include <imrl/runtime/loader.hpp>
 
@@ -69,6 +70,7 @@ private:
   std::string id_;
   std::optional<layer_request> request_;
   std::shared_ptr<representation> layer_; // null without one
+  std::optional<runtime::observation_buffer> encoded_; // the layer's last encoding, checked against its spec
   view view_ = view::features;
   std::vector<pybind11::str> event_names_;
   pybind11::str events_key_{"events"};
