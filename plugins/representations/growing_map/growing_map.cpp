@@ -1,5 +1,6 @@
 #include "growing_map.hpp"
 
+#include <imrl/named_features.hpp>
 #include <imrl/param_reader.hpp>
 
 #include <algorithm>
@@ -41,23 +42,12 @@ constexpr param_spec schema[] = {
                     "a node; 0 keeps every node where it was created, so a state's region never drifts"},
 };
 
-std::vector<std::string> feature_names(const param_reader& read, const nlohmann::json& value) {
-  if (!value.is_array()) read.reject("parameter 'features' must be an array of feature names, not " + value.dump());
-  std::vector<std::string> names;
-  for (const auto& name : value) {
-    if (!name.is_string())
-      read.reject("parameter 'features' must be an array of feature names, but holds " + name.dump());
-    names.push_back(name.get<std::string>());
-  }
-  return names;
-}
-
 } // namespace
 
 map_config config_from_json(const nlohmann::json& params) {
   const param_reader read(plugin_id, schema, params);
   map_config config{
-      .features = feature_names(read, params.at("features")),
+      .features = feature_names(read, "features", params.at("features")),
       .threshold = read.real("threshold"),
       .max_nodes = read.integer("max_nodes"),
       .learning_rate = read.real("learning_rate"),
@@ -72,29 +62,12 @@ map_config config_from_json(const nlohmann::json& params) {
 topological_map::topological_map(const map_config& config, const environment_spec& env)
     : config_(config), names_(config.features), world_features_(env.features.size()),
       threshold_squared_(config.threshold * config.threshold) {
-  const auto reject = [](const std::string& message) {
-    throw std::invalid_argument(std::string(plugin_id) + ": " + message);
-  };
-  if (names_.empty())
-    for (const auto& f : env.features)
-      names_.push_back(f.name);
-  if (names_.empty()) reject("the world declares no features to map; give it a world with features");
-  for (std::size_t k = 0; k < names_.size(); ++k) {
-    const auto& name = names_[k];
-    const auto listed = names_.begin() + static_cast<std::ptrdiff_t>(k);
-    if (std::find(names_.begin(), listed, name) != listed)
-      reject("feature '" + name + "' is listed twice in 'features'; list each once");
-    const auto it =
-        std::find_if(env.features.begin(), env.features.end(), [&](const feature_spec& f) { return f.name == name; });
-    if (it == env.features.end())
-      reject("the world has no feature '" + name + "'; 'features' must name the world's features");
-    if (!std::isfinite(it->low) || !std::isfinite(it->high) || !(it->high > it->low))
-      reject("feature '" + name + "' has bounds [" + std::to_string(it->low) + ", " + std::to_string(it->high) +
-             "]; the map scales features by their bounds, which must be finite with low < high, so leave it out "
-             "of 'features'");
-    feature_of_.push_back(static_cast<std::size_t>(it - env.features.begin()));
-    low_.push_back(it->low);
-    inverse_range_.push_back(1.0 / (it->high - it->low));
+  for (const named_feature& f : named_bounded_features(env, names_, plugin_id, "map",
+                                                      "the map scales features by their bounds, which must be finite "
+                                                      "with low < high, so leave it out of 'features'")) {
+    feature_of_.push_back(f.index);
+    low_.push_back(f.low);
+    inverse_range_.push_back(1.0 / (f.high - f.low));
   }
   dimensions_ = feature_of_.size();
   spec_.state_count = config.max_nodes;

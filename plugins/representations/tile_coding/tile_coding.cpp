@@ -1,5 +1,6 @@
 #include "tile_coding.hpp"
 
+#include <imrl/named_features.hpp>
 #include <imrl/param_reader.hpp>
 #include <imrl/random.hpp>
 
@@ -43,17 +44,6 @@ constexpr param_spec schema[] = {
                     "size / tilings indices, numbered directly when its tiles fit, hashed into them otherwise"},
 };
 
-std::vector<std::string> feature_names(const param_reader& read, const nlohmann::json& value) {
-  if (!value.is_array()) read.reject("parameter 'features' must be an array of feature names, not " + value.dump());
-  std::vector<std::string> names;
-  for (const auto& name : value) {
-    if (!name.is_string())
-      read.reject("parameter 'features' must be an array of feature names, but holds " + name.dump());
-    names.push_back(name.get<std::string>());
-  }
-  return names;
-}
-
 /// q / n exactly, by a product and a shift, for every q < 2^21 and n <= 256 (q * magic < 2^63, and
 /// the rounding error of magic = ceil(2^42 / n) stays below 1 / n for q < 2^34).
 constexpr int divide_shift = 42;
@@ -66,7 +56,7 @@ constexpr std::uint64_t divide_magic(std::uint64_t n) noexcept {
 tile_config config_from_json(const nlohmann::json& params) {
   const param_reader read(plugin_id, schema, params);
   tile_config config{
-      .features = feature_names(read, params.at("features")),
+      .features = feature_names(read, "features", params.at("features")),
       .tilings = read.small_integer("tilings"),
       .tiles = read.small_integer("tiles"),
       .size = read.integer("size"),
@@ -81,28 +71,10 @@ tile_coder::tile_coder(const tile_config& config, const environment_spec& env)
     : names_(config.features), world_features_(env.features.size()),
       tilings_(static_cast<std::uint32_t>(config.tilings)), tiles_(static_cast<std::uint32_t>(config.tiles)),
       magic_(divide_magic(tilings_)), per_tiling_(static_cast<std::uint64_t>(config.size / config.tilings)) {
-  const auto reject = [](const std::string& message) {
-    throw std::invalid_argument(std::string(plugin_id) + ": " + message);
-  };
-  if (names_.empty())
-    for (const auto& f : env.features)
-      names_.push_back(f.name);
-  if (names_.empty()) reject("the world declares no features to tile; give it a world with features");
-  for (std::size_t k = 0; k < names_.size(); ++k) {
-    const auto& name = names_[k];
-    if (std::find(names_.begin(), names_.begin() + static_cast<std::ptrdiff_t>(k), name) !=
-        names_.begin() + static_cast<std::ptrdiff_t>(k))
-      reject("feature '" + name + "' is listed twice in 'features'; list each once");
-    const auto it =
-        std::find_if(env.features.begin(), env.features.end(), [&](const feature_spec& f) { return f.name == name; });
-    if (it == env.features.end())
-      reject("the world has no feature '" + name + "'; 'features' must name the world's features");
-    if (!std::isfinite(it->low) || !std::isfinite(it->high) || !(it->high > it->low))
-      reject("feature '" + name + "' has bounds [" + std::to_string(it->low) + ", " + std::to_string(it->high) +
-             "]; tile coding needs finite bounds with low < high, so leave it out of 'features'");
-    dimensions_.push_back(dimension{static_cast<std::size_t>(it - env.features.begin()), it->low,
-                                    static_cast<double>(tiles_) * tilings_ / (it->high - it->low)});
-  }
+  for (const named_feature& f :
+       named_bounded_features(env, names_, plugin_id, "tile",
+                              "tile coding needs finite bounds with low < high, so leave it out of 'features'"))
+    dimensions_.push_back(dimension{f.index, f.low, static_cast<double>(tiles_) * tilings_ / (f.high - f.low)});
   const std::size_t d = dimensions_.size();
   for (std::uint32_t i = 0; i < tilings_; ++i)
     for (std::size_t j = 0; j < d; ++j)
