@@ -344,15 +344,24 @@ class SlurmScratch(Scratch):
         out = self.slurm("scontrol", "show", "job", str(job))
         return out.split("JobState=")[1].split()[0] if "JobState=" in out else ""
 
-    def wait_running(self, array, timeout=120):
-        """The id (<array>_<task>) of the first task of `array` seen running."""
+    def shard_record(self, task):
+        return os.path.join(self.dir, ".imrl", "shards", f"{task.split('_')[1]}.json")
+
+    def wait_started(self, array, timeout=120):
+        """The id (<array>_<task>) of a task seen as its shard starts in imrl (its record appears),
+        with its runs still ahead. A task squeue lists as running, or whose record was there at the
+        first look, may be all but done, and a task stopped then would have nothing left to lose."""
+        shards = os.path.join(self.dir, ".imrl", "shards")
+        listed = lambda: {name for name in (os.listdir(shards) if os.path.isdir(shards) else [])
+                          if name.endswith(".json")}  # not the partial files of an atomic write
+        seen = listed()
         deadline = time.monotonic() + timeout
         while time.monotonic() < deadline:
-            for line in self.states(array):
-                if line.endswith(" RUNNING"):
-                    return line.split()[0]
-            time.sleep(0.1)
-        self.fail(f"no task of {array} ran within {timeout} s: {self.slurm('squeue')}")
+            fresh = sorted(listed() - seen)
+            if fresh:
+                return f"{array}_{fresh[0].removesuffix('.json')}"
+            time.sleep(0.02)
+        self.fail(f"no shard of {array} started within {timeout} s after {sorted(seen)}: {self.slurm('squeue')}")
 
 
 class slurm_test(SlurmScratch):
@@ -371,7 +380,7 @@ class slurm_test(SlurmScratch):
         self.slow_sweep()
         reference = self.one_process_reference()
         array, gather = self.submit()
-        task = self.wait_running(array)
+        task = self.wait_started(array)
         self.slurm("scancel", task)
         self.wait_gone(array, gather)
         self.assertEqual(self.job_state(gather), "CANCELLED")
@@ -394,13 +403,8 @@ class slurm_test(SlurmScratch):
         self.slow_sweep()
         reference = self.one_process_reference()
         array, gather = self.submit()
-        task = self.wait_running(array)
-        # Once its shard has started in imrl (its record is there), while its runs are going.
-        record = os.path.join(self.dir, ".imrl", "shards", f"{task.split('_')[1]}.json")
-        deadline = time.monotonic() + 60
-        while not os.path.exists(record):
-            self.assertLess(time.monotonic(), deadline, self.slurm("squeue"))
-            time.sleep(0.05)
+        task = self.wait_started(array)
+        record = self.shard_record(task)
         self.slurm("scontrol", "requeue", task)
         self.wait_gone(array, gather)
         self.assertEqual(self.job_state(gather), "COMPLETED", self.slurm("scontrol", "show", "job", str(gather)))
