@@ -20,6 +20,7 @@ _columns = {
     "episodes": {
         "variant": "category",
         "seed": "int64",
+        "phase": "category",
         "episode": "int64",
         "start_step": "int64",
         "steps": "int64",
@@ -29,6 +30,7 @@ _columns = {
     "intrinsic": {
         "variant": "category",
         "seed": "int64",
+        "phase": "category",
         "step": "int64",
         "event": "category",
         "reward": "float64",
@@ -36,6 +38,7 @@ _columns = {
     "evaluation": {
         "variant": "category",
         "seed": "int64",
+        "phase": "category",
         "step": "int64",
         "event": "category",
         "steps": "int64",
@@ -51,6 +54,7 @@ _columns = {
     "occupancy": {
         "variant": "category",
         "seed": "int64",
+        "phase": "category",
         "feature": "category",
         "value": "int64",
         "steps": "int64",

@@ -1,4 +1,6 @@
 // Runs the real `imrl` host on small manifests and checks what it writes.
+#include "e2e_support.hpp"
+
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
@@ -12,47 +14,9 @@
 #include <string>
 #include <vector>
 
-namespace fs = std::filesystem;
-
 namespace {
 
-struct command_result {
-  int status;
-  std::string output; // stdout and stderr together
-};
-
-command_result host(const std::string& args) {
-  const std::string command = std::string("'") + IMRL_HOST + "' " + args + " 2>&1";
-  FILE* pipe = ::popen(command.c_str(), "r");
-  if (pipe == nullptr) return {-1, "popen failed"};
-  std::string out;
-  std::array<char, 4096> buf{};
-  for (std::size_t n; (n = std::fread(buf.data(), 1, buf.size(), pipe)) > 0;) out.append(buf.data(), n);
-  const int raw = ::pclose(pipe);
-  return {WIFEXITED(raw) ? WEXITSTATUS(raw) : -1, out};
-}
-
-std::string read(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
-}
-
-std::string data(const std::string& name) { return std::string(IMRL_E2E_DATA) + "/" + name; }
-
-class e2e : public ::testing::Test {
-protected:
-  void SetUp() override {
-    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-    dir_ = fs::temp_directory_path() / (std::string("imrl-e2e-") + info->name() + "-" + std::to_string(::getpid()));
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-  }
-  void TearDown() override {
-    if (!HasFailure()) fs::remove_all(dir_);
-  }
-  fs::path out(const std::string& name) const { return dir_ / name; }
-  fs::path dir_;
-};
+using namespace imrl::e2e_support;
 
 // Everything but provenance.json (timestamps) and runs.csv (wall times), which must not depend on
 // the number of threads or on the run; manifest.resolved.json also records the run directory.
@@ -79,9 +43,9 @@ TEST_F(e2e, RunWritesEveryFileWithTheContractColumns) {
     std::getline(in, line);
     return line;
   };
-  EXPECT_EQ(first_line("evaluation.csv"), "variant,seed,step,event,steps,achieved");
-  EXPECT_EQ(first_line("intrinsic.csv"), "variant,seed,step,event,reward,raw_0");
-  EXPECT_EQ(first_line("episodes.csv"), "variant,seed,episode,start_step,steps,return_ext,return_int");
+  EXPECT_EQ(first_line("evaluation.csv"), "variant,seed,step,event,steps,achieved,phase");
+  EXPECT_EQ(first_line("intrinsic.csv"), "variant,seed,step,event,reward,raw_0,phase");
+  EXPECT_EQ(first_line("episodes.csv"), "variant,seed,episode,start_step,steps,return_ext,return_int,phase");
   EXPECT_EQ(first_line("runs.csv"), "variant,seed,status,reason,seconds");
 
   // 2 variants x 3 seeds x 12 evaluations x 2 events (goal, switch).
@@ -118,19 +82,19 @@ TEST_F(e2e, TheOptionsLearnersReportGoesToTidyFilesAfterEveryEvaluationAndAtTheE
   // 4 variants x 1 seed x (4 evaluations, at 250 .. 1,000, and the end, 1,100).
   const auto learner = lines("learner.csv");
   ASSERT_EQ(learner.size(), 1U + 4 * 5);
-  EXPECT_EQ(learner[0], "variant,seed,step,decisions,episodes,option_count,steps");
+  EXPECT_EQ(learner[0], "variant,seed,step,decisions,episodes,option_count,steps,phase");
   EXPECT_EQ(learner[5].substr(0, 17), "intrinsic-reward-");
   EXPECT_NE(learner[5].find(",0,1100,"), std::string::npos) << learner[5];
   const auto options = lines("learner_options.csv");
   EXPECT_EQ(options.at(0), "variant,seed,step,calls,created_at_step,event,event_id,initiation_set_size,invocations,"
-                           "model_updates,steps_executed,termination_states");
+                           "model_updates,steps_executed,termination_states,phase");
   EXPECT_GT(options.size(), 1U);
   const auto calls = lines("learner_option_calls.csv");
-  EXPECT_EQ(calls.at(0), "variant,seed,step,callee,caller,calls");
+  EXPECT_EQ(calls.at(0), "variant,seed,step,callee,caller,calls,phase");
   // Without options in the behaviour, the behaviour invokes none.
   for (const std::string& line : calls) {
     if (line.starts_with("no-behavior-options,") && line.find(",behavior,") != std::string::npos) {
-      EXPECT_TRUE(line.ends_with(",behavior,0")) << line;
+      EXPECT_TRUE(line.ends_with(",behavior,0,main")) << line;
     }
   }
 }

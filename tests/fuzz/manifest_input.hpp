@@ -81,12 +81,12 @@ inline constexpr std::string_view input_name = "fuzz.json";
 /// The ids a manifest, its overrides and its plugins' resolution may fail with; "plugin.exception"
 /// is a world that a task makes to read its events refusing its params.
 inline bool known_id(std::string_view id) {
-  constexpr std::array<std::string_view, 19> ids{
+  constexpr std::array<std::string_view, 20> ids{
       "manifest.syntax",     "manifest.override",  "manifest.unknown_key",    "manifest.missing_key",
       "manifest.type",       "manifest.range",     "manifest.choice",         "manifest.kind",
       "manifest.capability", "manifest.reads",     "manifest.variant",        "manifest.conflict",
       "manifest.duplicate",  "manifest.sweep",     "manifest.nothing_to_run", "manifest.too_deep",
-      "registry.unknown_id", "manifest.name",      "plugin.exception"};
+      "registry.unknown_id", "manifest.name",      "manifest.phase",          "plugin.exception"};
   return std::find(ids.begin(), ids.end(), id) != ids.end();
 }
 

@@ -92,7 +92,7 @@ TEST(FuzzRegressions, AControlCharacterInAKeyIsWrittenOutInTheMessage) {
   EXPECT_EQ(refusal(read(IMRL_FUZZ_REGRESSIONS "/nul-in-a-key.json")),
             "[imrl.manifest.unknown_key] fuzz.json:3: /ev\\u0000on: unknown top-level key; expected one of name, "
             "description, environment, representation, learner, motivation, steps, seeds, evaluation, task, output, "
-            "plugin_path, run_base, variants, baseline, occupancy, sweep, sweep_mode");
+            "plugin_path, run_base, variants, baseline, occupancy, sweep, sweep_mode, phases");
 }
 
 TEST(FuzzRegressions, AMessageMustNameThePointerOfItsValueAndWhatIsWrong) {
@@ -111,7 +111,7 @@ TEST(FuzzRegressions, AMessageMustNameThePointerOfItsValueAndWhatIsWrong) {
 TEST(FuzzRegressions, ASweepOverAPointerElsewhereIsASweepError) {
   EXPECT_EQ(refusal(read(IMRL_FUZZ_REGRESSIONS "/sweep-points-elsewhere.json")),
             "[imrl.manifest.sweep] fuzz.json:5: /sweep/~1sotivation~10~1params~1beta: a sweep may change only what a "
-            "variant may change, environment, representation, learner, motivation, steps, evaluation, task; "
+            "variant may change, environment, representation, learner, motivation, steps, evaluation, task, phases; "
             "'/sotivation/0/params/beta' points elsewhere");
 }
 

@@ -519,7 +519,7 @@ TEST(ManifestVariants, NamesAndPatchesAreChecked) {
   EXPECT_EQ(error_of(edit(valid_manifest, R"({"motivation": []})", R"({"seeds": 5})")),
             "[imrl.manifest.variant] manifest.json:11: /variants/extrinsic-only/seeds: a variant cannot change "
             "seeds, which applies to the whole manifest; a variant may change environment, representation, learner, "
-            "motivation, steps, evaluation, task");
+            "motivation, steps, evaluation, task, phases");
   EXPECT_EQ(error_of(edit(valid_manifest, R"({"motivation": []})", R"({"motivaton": []})")),
             "[imrl.manifest.unknown_key] manifest.json:11: /variants/extrinsic-only/motivaton: unknown key of a "
             "variant; did you mean 'motivation'?");
@@ -541,7 +541,7 @@ TEST(ManifestErrors, UnknownTopLevelKey) {
   EXPECT_EQ(error_of(edit(valid_manifest, R"("steps": 25000,)", R"("steps": 25000, "colour": 1,)")),
             "[imrl.manifest.unknown_key] manifest.json:6: /colour: unknown top-level key; expected one of name, "
             "description, environment, representation, learner, motivation, steps, seeds, evaluation, task, output, "
-            "plugin_path, run_base, variants, baseline, occupancy, sweep, sweep_mode");
+            "plugin_path, run_base, variants, baseline, occupancy, sweep, sweep_mode, phases");
 }
 
 TEST(ManifestErrors, UnknownParameter) {
@@ -971,7 +971,7 @@ TEST(ManifestSweep, ABadPointIsReportedWhereTheSweepListsItWithThePointsName) {
             "'gamma=0.5,beta=1'): /motivation is an array of 1, which has no element '1' for this point to set");
   EXPECT_EQ(first_error_of(edit(swept_manifest, "/learner/params/gamma", "/seeds/count")),
             "[imrl.manifest.sweep] manifest.json:9: /sweep/~1seeds~1count: a sweep may change only what a "
-            "variant may change, environment, representation, learner, motivation, steps, evaluation, task; "
+            "variant may change, environment, representation, learner, motivation, steps, evaluation, task, phases; "
             "'/seeds/count' points elsewhere");
   EXPECT_EQ(first_error_of(edit(swept_manifest, "[1, 2, 0.25]", "[1, 2, 1.0]")),
             "[imrl.manifest.duplicate] manifest.json:8: /sweep/~1motivation~10~1params~1beta/2: 1.0 appears twice "

@@ -20,14 +20,14 @@ MANIFEST = {
 }
 
 DTYPES = {
-    "episodes": {"variant": "category", "seed": "int64", "episode": "int64", "start_step": "int64", "steps": "int64",
+    "episodes": {"variant": "category", "seed": "int64", "phase": "category", "episode": "int64", "start_step": "int64", "steps": "int64",
                  "return_ext": "float64", "return_int": "float64"},
-    "intrinsic": {"variant": "category", "seed": "int64", "step": "int64", "event": "category", "reward": "float64",
+    "intrinsic": {"variant": "category", "seed": "int64", "phase": "category", "step": "int64", "event": "category", "reward": "float64",
                   "raw_0": "float64"},
-    "evaluation": {"variant": "category", "seed": "int64", "step": "int64", "event": "category", "steps": "int64",
+    "evaluation": {"variant": "category", "seed": "int64", "phase": "category", "step": "int64", "event": "category", "steps": "int64",
                    "achieved": "bool"},
     "runs": {"variant": "category", "seed": "int64", "status": "category", "reason": "string", "seconds": "float64"},
-    "occupancy": {"variant": "category", "seed": "int64", "feature": "category", "value": "int64", "steps": "int64"},
+    "occupancy": {"variant": "category", "seed": "int64", "phase": "category", "feature": "category", "value": "int64", "steps": "int64"},
 }
 
 

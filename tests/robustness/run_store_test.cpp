@@ -67,6 +67,7 @@ void expect_identical(const run_result& a, const run_result& b) {
     EXPECT_EQ(a.occupancy[i].feature, b.occupancy[i].feature);
     EXPECT_EQ(a.occupancy[i].value, b.occupancy[i].value);
     EXPECT_EQ(a.occupancy[i].steps, b.occupancy[i].steps);
+    EXPECT_EQ(a.occupancy[i].phase, b.occupancy[i].phase);
   }
   ASSERT_EQ(a.reports.size(), b.reports.size());
   for (std::size_t i = 0; i < a.reports.size(); ++i) {
@@ -89,7 +90,7 @@ run_result awkward_result() {
   r.intrinsic_raw = {1.0 / 3.0, -2.5, std::nextafter(1.0, 2.0), 0.0, 5e-324, -1e-300};
   r.evaluation = {{250, 0, 17, true}, {250, 2, 150, false}};
   r.episodes = {{0, 0, 250, -2.49, 0.7071067811865476}, {1, 250, 3, 1.0, 0.0}};
-  r.occupancy = {{0, -1, 7}, {0, 0, 0}, {1, 3, 1LL << 40}};
+  r.occupancy = {{0, -1, 7, 0}, {0, 0, 0, 0}, {1, 3, 1LL << 40, 2}};
   r.reports = {{250, R"({"steps":250,"options":[{"event":"a,\"b\""}]})"}, {1234, ""}};
   return r;
 }
@@ -143,7 +144,7 @@ TEST(RunRecord, RefusesDamageSayingWhat) {
   std::string format_one(8, '\0');
   format_one[0] = 1;
   EXPECT_EQ(decode_failure(resealed(bytes, 16, format_one), "base", 3),
-            "it has record format 1, and this imrl reads format 3");
+            "it has record format 1, and this imrl reads format 4");
   EXPECT_EQ(decode_failure(resealed(bytes, 8, "IMRL-RUN"), "base", 3), "it is not a run record");
   // A count claiming more rows than the record holds never allocates them.
   const std::string huge(8, '\xff');

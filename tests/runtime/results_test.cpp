@@ -95,18 +95,18 @@ TEST(LearnerReports, ScalarsGoToLearnerCsvAndEachTableToItsOwnFile) {
   results[2].seed = 1;
   results[2].reports = {{500, R"({"steps":1,"options":[{"event":"failed runs are not written"}]})"}};
   write_learner_reports(dir, m, results);
-  EXPECT_EQ(read_text(dir / "learner.csv"), "variant,seed,step,steps,fresh\n"
-                                            "paper,4,250,250,\n"
-                                            "paper,4,500,500,\n"
-                                            "flat,0,500,500,1\n");
+  EXPECT_EQ(read_text(dir / "learner.csv"), "variant,seed,step,steps,fresh,phase\n"
+                                            "paper,4,250,250,,main\n"
+                                            "paper,4,500,500,,main\n"
+                                            "flat,0,500,500,1,main\n");
   // A report's members come in the order of its JSON object (nlohmann-json: by name); a column that
   // a later row brings follows those seen before.
-  EXPECT_EQ(read_text(dir / "learner_options.csv"), "variant,seed,step,calls,event,x,more\n"
-                                                    "paper,4,250,0,light_on,,\n"
-                                                    "paper,4,500,2,light_on,,\n"
-                                                    "paper,4,500,1,\"a, \"\"b\"\"\",0.5,\n"
-                                                    "flat,0,500,,bell,,\n");
-  EXPECT_EQ(read_text(dir / "learner_option_calls.csv"), "variant,seed,step\n");
+  EXPECT_EQ(read_text(dir / "learner_options.csv"), "variant,seed,step,calls,event,x,more,phase\n"
+                                                    "paper,4,250,0,light_on,,,main\n"
+                                                    "paper,4,500,2,light_on,,,main\n"
+                                                    "paper,4,500,1,\"a, \"\"b\"\"\",0.5,,main\n"
+                                                    "flat,0,500,,bell,,,main\n");
+  EXPECT_EQ(read_text(dir / "learner_option_calls.csv"), "variant,seed,step,phase\n");
   std::filesystem::remove_all(dir);
 }
 

@@ -24,13 +24,17 @@ namespace fs = std::filesystem;
 using json = nlohmann::json;
 using json_pointer = json::json_pointer;
 
-const std::array<std::string, 18> top_level_keys{
-    "name",     "description", "environment", "representation", "learner", "motivation",
-    "steps",    "seeds",       "evaluation",  "task",           "output",  "plugin_path",
-    "run_base", "variants",    "baseline",    "occupancy",      "sweep",   "sweep_mode"};
+const std::array<std::string, 19> top_level_keys{
+    "name",     "description", "environment", "representation", "learner",   "motivation", "steps",
+    "seeds",    "evaluation",  "task",        "output",         "plugin_path", "run_base", "variants",
+    "baseline", "occupancy",   "sweep",       "sweep_mode",     "phases"};
 /// What a variant may change; the other top-level keys describe the whole manifest.
-const std::array<std::string, 7> experiment_keys{"environment", "representation", "learner", "motivation",
-                                                 "steps",       "evaluation",     "task"};
+const std::array<std::string, 8> experiment_keys{"environment", "representation", "learner", "motivation",
+                                                 "steps",       "evaluation",     "task",    "phases"};
+/// What a phase holds: its own name, steps and switch, and merge patches for what it changes.
+const std::array<std::string, 7> phase_keys{"name",       "steps",      "keep_motivation", "environment",
+                                            "motivation", "evaluation", "task"};
+const std::array<std::string, 4> phase_patch_keys{"environment", "motivation", "evaluation", "task"};
 const std::array<std::string, 2> component_keys{"plugin", "params"};
 const std::array<std::string, 5> signal_keys{"plugin", "params", "weight", "normalize", "decay"};
 const std::array<std::string, 3> seeds_keys{"count", "list", "root"};
@@ -62,6 +66,7 @@ const param_spec occupancy_from_spec{.name = "from", .type = param_type::real, .
 const param_spec reward_weight_spec{.name = "weight", .type = param_type::real, .default_json = "1.0"};
 const param_spec end_episode_spec{
     .name = "end_episode_on_reward", .type = param_type::boolean, .default_json = "false"};
+const param_spec keep_motivation_spec{.name = "keep_motivation", .type = param_type::boolean, .default_json = "false"};
 const param_spec replace_reward_spec{
     .name = "replace_world_reward", .type = param_type::boolean, .default_json = "false"};
 const std::array<param_spec, 5> evaluation_specs{{
@@ -98,25 +103,30 @@ public:
     return plugin;
   }
 
-  /// The salient-event catalogue of environment `world`, read from an instance made with its
-  /// params (once per distinct plugin and params: a sweep over a signal does not make more).
-  const std::vector<std::string>& events_of(const component& world, const manifest_checker& check) {
+  /// The spec of environment `world`, read from an instance made with its params (once per
+  /// distinct plugin and params: a sweep over a signal does not make more).
+  const environment_spec& spec_of(const component& world, const manifest_checker& check) {
     const std::string key = world.plugin + '\n' + world.params.dump();
-    if (const auto found = catalogues_.find(key); found != catalogues_.end()) return found->second;
-    std::vector<std::string> events;
+    if (const auto found = specs_.find(key); found != specs_.end()) return found->second;
+    environment_spec spec;
     try {
       const std::shared_ptr<environment> instance = world.library->make_environment(world.params);
-      events = guarded(world.plugin, "spec", -1, [&] { return instance->spec().events; });
+      spec = guarded(world.plugin, "spec", -1, [&] { return instance->spec(); });
     } catch (const user_error& e) {
       check.fail(e.id(), json_pointer("/environment"), message_of(e));
     }
-    return catalogues_.emplace(key, std::move(events)).first->second;
+    return specs_.emplace(key, std::move(spec)).first->second;
+  }
+
+  /// The salient-event catalogue of environment `world`: see spec_of.
+  const std::vector<std::string>& events_of(const component& world, const manifest_checker& check) {
+    return spec_of(world, check).events;
   }
 
 private:
   plugin_resolver& resolver_;
   std::map<std::string, std::shared_ptr<const loaded_plugin>, std::less<>> plugins_;
-  std::map<std::string, std::vector<std::string>, std::less<>> catalogues_;
+  std::map<std::string, environment_spec, std::less<>> specs_;
 };
 
 std::vector<std::string> names_of(std::span<const param_spec> specs) {
@@ -391,6 +401,9 @@ void check_observation_parts(const experiment& e, const manifest_checker& check)
 }
 
 /// One experiment from a document holding the experiment keys (the base, or a variant merged in).
+void resolve_phases(const json& doc, experiment& e, const manifest_checker& check, plugin_cache& plugins);
+bool valid_variant_name(std::string_view name);
+
 experiment resolve_experiment(const json& doc, std::string variant, const manifest_checker& check,
                               plugin_cache& plugins) {
   experiment e;
@@ -433,6 +446,7 @@ experiment resolve_experiment(const json& doc, std::string variant, const manife
     if (!signals_ok) check.abandon();
   });
   ok &= check.part([&] {
+    if (doc.contains("phases") && !doc.contains("steps")) return; // the phases' sum, set with them
     e.steps = check.checked_value(steps_spec, required("steps", "an integer >= 1"), json_pointer("/steps"))
                   .get<std::int64_t>();
   });
@@ -462,15 +476,141 @@ experiment resolve_experiment(const json& doc, std::string variant, const manife
   if (!ok) check.abandon();
   check_capabilities(e, check);
   check_observation_parts(e, check);
+  if (doc.contains("phases")) resolve_phases(doc, e, check, plugins);
   return e;
+}
+
+/// What differs between the specs of two worlds, "" when nothing does.
+std::string spec_difference(const environment_spec& first, const environment_spec& other) {
+  const auto names = [](const std::vector<std::string>& list) {
+    return list.empty() ? std::string("none") : fmt::format("{}", fmt::join(list, ", "));
+  };
+  const auto features = [&](const environment_spec& spec) {
+    std::vector<std::string> out;
+    for (const feature_spec& f : spec.features) out.push_back(fmt::format("{} in [{}, {}]", f.name, f.low, f.high));
+    return names(out);
+  };
+  if (other.state_count != first.state_count)
+    return fmt::format("{} states, not {}", other.state_count, first.state_count);
+  if (other.action_count != first.action_count || other.action_names != first.action_names)
+    return fmt::format("actions {}, not {}", names(other.action_names), names(first.action_names));
+  if (features(other) != features(first)) return fmt::format("features {}, not {}", features(other), features(first));
+  if (other.events != first.events) return fmt::format("events {}, not {}", names(other.events), names(first.events));
+  if (other.sparse_features != first.sparse_features)
+    return fmt::format("{} sparse features, not {}", other.sparse_features, first.sparse_features);
+  return "";
+}
+
+/// Each pointer that the merge patch `patch` sets (its leaves) paired with where the manifest holds
+/// that value, `at` and the same path below it.
+void patch_sources(const json& patch, const json_pointer& in_patch, const json_pointer& at,
+                   std::vector<std::pair<json_pointer, json_pointer>>& out) {
+  if (!patch.is_object() || patch.empty()) {
+    out.emplace_back(in_patch, at);
+    return;
+  }
+  for (const auto& item : patch.items())
+    patch_sources(item.value(), in_patch / item.key(), at / item.key(), out);
+}
+
+/// Resolves `phases` of `doc` into e.phases, each as `doc` merged with the phase's patch, and sets
+/// e.steps to their sum (refusing a `steps` that says otherwise).
+void resolve_phases(const json& doc, experiment& e, const manifest_checker& check, plugin_cache& plugins) {
+  const json_pointer where("/phases");
+  const json& given = doc["phases"];
+  if (!given.is_array() || given.empty())
+    check.fail("manifest.type", where,
+               fmt::format(R"(expected a non-empty array of phases, each {{"name": <name>, "steps": <integer>, ...}}, )"
+                           R"(found {})",
+                           given.is_array() ? "an empty array" : describe_value(given)));
+  json unphased = doc;
+  unphased.erase("phases");
+  std::vector<std::string> known(phase_keys.begin(), phase_keys.end());
+  known.insert(known.end(), {"learner", "representation"}); // refused below with their reason
+  std::vector<std::string> names;
+  std::optional<environment_spec> first_spec;
+  std::int64_t total = 0;
+  bool ok = true;
+  for (std::size_t i = 0; i < given.size(); ++i) {
+    ok &= check.part([&] {
+      const json& p = given[i];
+      const json_pointer at = where / i;
+      if (!p.is_object())
+        check.fail("manifest.type", at,
+                   fmt::format(R"(expected a phase {{"name": <name>, "steps": <integer>, ...}}, found {})",
+                               describe_value(p)));
+      const std::size_t errors_before = check.error_count();
+      check.check_keys(p, at, known, "unknown key of a phase");
+      for (const char* carried : {"learner", "representation"})
+        if (p.contains(carried))
+          check.part([&] {
+            check.fail("manifest.phase", at / carried,
+                       fmt::format("the {} carries over from phase to phase with everything it learned, so a phase "
+                                   "cannot change it; a variant can",
+                                   carried));
+          });
+      if (!p.contains("name") || !p["name"].is_string() || !valid_variant_name(p["name"].get<std::string>()))
+        check.fail(p.contains("name") ? "manifest.type" : "manifest.missing_key", at / "name",
+                   fmt::format("a phase needs a name of letters, digits, '_', '.' and '-' (not . or ..), found {}",
+                               p.contains("name") ? describe_value(p["name"]) : "none"));
+      const std::string name = p["name"].get<std::string>();
+      if (std::find(names.begin(), names.end(), name) != names.end())
+        check.fail("manifest.duplicate", at / "name", fmt::format("two phases are named '{}'", name));
+      names.push_back(name);
+      if (!p.contains("steps"))
+        check.fail("manifest.missing_key", at / "steps", "required key is missing; expected an integer >= 1");
+      const auto steps = check.checked_value(steps_spec, p["steps"], at / "steps").get<std::int64_t>();
+      const bool keep = p.contains("keep_motivation") &&
+                        check.checked_value(keep_motivation_spec, p["keep_motivation"], at / "keep_motivation")
+                            .get<bool>();
+      if (keep && i == 0)
+        check.fail("manifest.conflict", at / "keep_motivation",
+                   "the first phase has no phase before it whose signals it could keep");
+      if (keep && p.contains("motivation"))
+        check.fail("manifest.conflict", at / "motivation",
+                   "a phase that keeps the previous phase's signals (keep_motivation) cannot set signals of its own");
+      if (check.error_count() != errors_before) check.abandon();
+
+      json patch = json::object();
+      for (const std::string& key : phase_patch_keys)
+        if (p.contains(key)) patch[key] = p[key];
+      json phased = unphased;
+      phased.merge_patch(patch);
+      phased["steps"] = steps;
+      std::vector<std::pair<json_pointer, json_pointer>> sources;
+      for (const auto& item : patch.items())
+        patch_sources(item.value(), json_pointer() / item.key(), at / item.key(), sources);
+      const manifest_checker phase_check = check.for_phase(name, std::move(sources));
+      const experiment resolved = resolve_experiment(phased, e.variant, phase_check, plugins);
+      const environment_spec& spec = plugins.spec_of(resolved.environment, phase_check);
+      if (!first_spec) {
+        first_spec = spec;
+      } else if (const std::string differs = spec_difference(*first_spec, spec); !differs.empty()) {
+        check.fail("manifest.phase", p.contains("environment") ? at / "environment" : at,
+                         fmt::format("the world of phase '{}' is not the world of phase '{}': {} has {}. The learner "
+                                     "carries over from phase to phase, so every phase's world must have one spec",
+                                     name, names.front(), resolved.environment.plugin, differs));
+      }
+      e.phases.push_back({name, steps, resolved.environment,
+                          keep && !e.phases.empty() ? e.phases.back().motivation : resolved.motivation, keep,
+                          resolved.evaluation, resolved.task});
+      total += steps;
+    });
+  }
+  if (!ok) check.abandon();
+  if (doc.contains("steps") && e.steps != total)
+    check.fail("manifest.conflict", json_pointer("/steps"),
+               fmt::format("steps is {}, but the phases take {} steps in all; with phases, leave steps out (it is "
+                           "their sum)",
+                           e.steps, total));
+  e.steps = total;
 }
 
 json component_json(const component& c) { return {{"plugin", c.plugin}, {"params", c.params}}; }
 
-/// The experiment keys of a resolved experiment, every default in place.
-json experiment_json(const experiment& e) {
+json signals_json(const std::vector<component>& motivation) {
   json signals = json::array();
-  for (const auto& signal : e.motivation) {
+  for (const auto& signal : motivation) {
     auto j = component_json(signal);
     j["weight"] = signal.weight;
     j["normalize"] = signal.normalize == normalization::running_std ? "running_std"
@@ -482,27 +622,50 @@ json experiment_json(const experiment& e) {
                   {"time_scale", signal.decay.time_scale}};
     signals.push_back(std::move(j));
   }
+  return signals;
+}
+
+json evaluation_json(const evaluation_settings& evaluation) {
+  return {{"enabled", evaluation.enabled},
+          {"every", evaluation.every},
+          {"horizon", evaluation.horizon},
+          {"policy", evaluation.policy == policy_request::kind::skill ? "skill" : "behavior"},
+          {"epsilon", evaluation.epsilon}};
+}
+
+json task_json(const task_settings& task) {
+  json events = json::object();
+  for (const auto& reward : task.reward_events)
+    events[reward.first] = reward.second;
+  return {{"reward_events", std::move(events)},
+          {"end_episode_on_reward", task.end_episode_on_reward},
+          {"replace_world_reward", task.replace_world_reward}};
+}
+
+/// The experiment keys of a resolved experiment, every default in place.
+json experiment_json(const experiment& e) {
   json keys = {{"environment", component_json(e.environment)},
                {"learner", component_json(e.learner)},
-               {"motivation", std::move(signals)},
+               {"motivation", signals_json(e.motivation)},
                {"steps", e.steps},
-               {"evaluation",
-                {{"enabled", e.evaluation.enabled},
-                 {"every", e.evaluation.every},
-                 {"horizon", e.evaluation.horizon},
-                 {"policy", e.evaluation.policy == policy_request::kind::skill ? "skill" : "behavior"},
-                 {"epsilon", e.evaluation.epsilon}}}};
+               {"evaluation", evaluation_json(e.evaluation)}};
   // Absent rather than null without one, so that the resolved manifests of experiments without a
   // layer read as they did before layers existed.
   if (e.representation) keys["representation"] = component_json(*e.representation);
   // Absent without one too: the resolved manifests of experiments without a task are unchanged.
-  if (e.task) {
-    json events = json::object();
-    for (const auto& reward : e.task->reward_events)
-      events[reward.first] = reward.second;
-    keys["task"] = {{"reward_events", std::move(events)},
-                    {"end_episode_on_reward", e.task->end_episode_on_reward},
-                    {"replace_world_reward", e.task->replace_world_reward}};
+  if (e.task) keys["task"] = task_json(*e.task);
+  if (!e.phases.empty()) {
+    // Each phase whole, so that the resolved manifest repeats it whatever the base says. A phase
+    // without a task says so with null, which as a merge patch removes the base's.
+    json phases = json::array();
+    for (const phase_settings& p : e.phases) {
+      json phase = {{"name", p.name}, {"steps", p.steps}, {"keep_motivation", p.keep_motivation},
+                    {"environment", component_json(p.environment)}, {"evaluation", evaluation_json(p.evaluation)},
+                    {"task", p.task ? task_json(*p.task) : json(nullptr)}};
+      if (!p.keep_motivation) phase["motivation"] = signals_json(p.motivation);
+      phases.push_back(std::move(phase));
+    }
+    keys["phases"] = std::move(phases);
   }
   return keys;
 }
@@ -995,6 +1158,11 @@ void resolve_parts(const json& doc, const manifest_source& source, plugin_resolv
 }
 
 } // namespace
+
+std::vector<phase_settings> phases_of(const experiment& e) {
+  if (!e.phases.empty()) return e.phases;
+  return {{std::string(single_phase_name), e.steps, e.environment, e.motivation, false, e.evaluation, e.task}};
+}
 
 manifest resolve_manifest(const json& doc, const manifest_source& source, plugin_resolver& resolver) {
   const manifest_checker check(source);

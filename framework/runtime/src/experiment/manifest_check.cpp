@@ -9,6 +9,7 @@
 #include <cstdint>
 #include <filesystem>
 #include <limits>
+#include <optional>
 #include <vector>
 
 namespace imrl::runtime {
@@ -115,22 +116,47 @@ manifest_checker manifest_checker::for_point(std::string name,
   return checker;
 }
 
+manifest_checker manifest_checker::for_phase(std::string name,
+                                             std::vector<std::pair<json_pointer, json_pointer>> sources) const {
+  manifest_checker checker = *this;
+  checker.phase_ = std::move(name);
+  checker.phase_sources_ = std::move(sources);
+  return checker;
+}
+
+namespace {
+
+/// The pointer that the pair of `sources` whose first pointer holds `where` maps it to (the rest of
+/// `where` below that pointer kept), or nothing.
+std::optional<nlohmann::json::json_pointer>
+mapped(const std::vector<std::pair<nlohmann::json::json_pointer, nlohmann::json::json_pointer>>& sources,
+       const nlohmann::json::json_pointer& where) {
+  const auto at = where.to_string();
+  const auto found = std::find_if(sources.begin(), sources.end(), [&](const auto& source) {
+    const auto target = source.first.to_string();
+    return at.starts_with(target) && (at.size() == target.size() || at[target.size()] == '/');
+  });
+  if (found == sources.end()) return std::nullopt;
+  return found->second / nlohmann::json::json_pointer(at.substr(found->first.to_string().size()));
+}
+
+} // namespace
+
 std::string manifest_checker::location(const json_pointer& where) const {
   json_pointer shown = where;
   std::string note;
   const bool in_variant = patch_ != nullptr || !point_sources_.empty();
   if (in_variant) note = fmt::format(" (in variant '{}')", shown_name_);
-  const auto from_point = std::find_if(point_sources_.begin(), point_sources_.end(), [&](const auto& source) {
-    const auto target = source.first.to_string();
-    const auto at = where.to_string();
-    return at.starts_with(target) && (at.size() == target.size() || at[target.size()] == '/');
-  });
-  if (from_point != point_sources_.end()) {
-    // The rest of `where` below the pointer the point sets, as a pointer of its own.
-    shown = from_point->second / json_pointer(where.to_string().substr(from_point->first.to_string().size()));
-  } else if (patch_ != nullptr && patch_->contains(where)) {
-    shown = json_pointer("/variants") / variant_ / where;
-    if (point_sources_.empty()) note.clear();
+  if (!phase_.empty()) {
+    if (std::optional<json_pointer> in_phase = mapped(phase_sources_, where)) shown = *in_phase;
+    note = in_variant ? fmt::format(" (in phase '{}' of variant '{}')", phase_, shown_name_)
+                      : fmt::format(" (in phase '{}')", phase_);
+  }
+  if (std::optional<json_pointer> from_point = mapped(point_sources_, shown)) {
+    shown = *from_point;
+  } else if (patch_ != nullptr && patch_->contains(shown)) {
+    shown = json_pointer("/variants") / variant_ / shown;
+    if (point_sources_.empty() && phase_.empty()) note.clear();
   }
   int line = 0;
   for (auto enclosing = shown; line == 0; enclosing = enclosing.parent_pointer()) {
@@ -151,7 +177,7 @@ void manifest_checker::fail(const std::string& id, const json_pointer& where, st
       }))
     throw abandoned_part{};
   const std::string place = location(where);
-  const bool from_base = patch_ == nullptr || !patch_->contains(where);
+  const bool from_base = phase_.empty() && (patch_ == nullptr || !patch_->contains(where));
   // The place as the base reports it: a variant's note dropped.
   const std::string base_place = patch_ == nullptr || !from_base ? place : manifest_checker(*source_).location(where);
   const bool reported = from_base && std::any_of(errors_->begin(), errors_->end(), [&](const error& e) {

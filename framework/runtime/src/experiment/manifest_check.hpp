@@ -31,7 +31,10 @@ namespace imrl::runtime {
 /// where the patch has it (/variants/<name>/...); any other comes from the base and is reported
 /// where the base has it, marked "(in variant '<name>')". A point of a sweep is checked as that
 /// document with the point's values set: a value a point sets is reported where the sweep lists it
-/// (/sweep/<pointer>/<index>), marked with the point's variant name, as is any other value.
+/// (/sweep/<pointer>/<index>), marked with the point's variant name, as is any other value. A
+/// phase is checked as its document merged with the phase's patch: a value the patch sets is
+/// reported where the phase lists it (/phases/<index>/..., itself inside a variant's patch when
+/// the variant sets the phases), marked with the phase's name.
 class manifest_checker {
 public:
   using json = nlohmann::json;
@@ -52,6 +55,11 @@ public:
   [[nodiscard]] manifest_checker for_point(std::string name,
                                            std::vector<std::pair<json_pointer, json_pointer>> sources) const;
 
+  /// This checker for phase `name` of the document it checks, resolved as that document merged
+  /// with the phase's patch: each pair of `sources` is a pointer the patch sets and where the
+  /// document holds the patch's value (/phases/<index>/...).
+  [[nodiscard]] manifest_checker for_phase(std::string name,
+                                           std::vector<std::pair<json_pointer, json_pointer>> sources) const;
   /// "file:line: pointer: " for the value at `where` of the checked document (the line of its
   /// nearest enclosing value that the text holds; no line when the text holds none).
   [[nodiscard]] std::string location(const json_pointer& where) const;
@@ -114,6 +122,9 @@ private:
   const json* patch_ = nullptr;
   std::string shown_name_; ///< the variant's name in messages: variant_, or a sweep point's name
   std::vector<std::pair<json_pointer, json_pointer>> point_sources_;
+  std::string phase_; ///< the phase checked, when the document is a phase's
+  /// For a phase: each pointer its patch sets, and where in the phased document that value is.
+  std::vector<std::pair<json_pointer, json_pointer>> phase_sources_;
 };
 
 } // namespace imrl::runtime

@@ -28,7 +28,7 @@ bool valid_name(std::string_view name) {
 
 std::optional<std::string> name_problem(std::string_view name, std::string_view where) {
   if (!valid_name(name)) return fmt::format("{} '{}' is not a name of letters, digits and '_'", where, printable(name));
-  if (name == "variant" || name == "seed" || name == "step")
+  if (name == "variant" || name == "seed" || name == "phase" || name == "step")
     return fmt::format("{} '{}' is a column the host writes itself", where, name);
   return std::nullopt;
 }
@@ -71,9 +71,14 @@ void append_cell(std::string& out, const json& value) {
 struct table_text {
   std::vector<std::string> columns;
   std::map<std::string, std::size_t, std::less<>> index;
-  std::vector<std::pair<std::string, std::vector<const json*>>> rows; // prefix, cell per column (null: none)
+  struct row_text {
+    std::string prefix;              // variant,seed,step
+    std::vector<const json*> cells;  // one per column, null for none
+    const std::string* phase;
+  };
+  std::vector<row_text> rows;
 
-  void add(std::string prefix, const json& row) {
+  void add(std::string prefix, const json& row, const std::string& phase) {
     std::vector<const json*> cells(columns.size(), nullptr);
     for (const auto& [key, value] : row.items()) {
       auto [at, fresh] = index.try_emplace(key, columns.size());
@@ -83,20 +88,24 @@ struct table_text {
       }
       cells[at->second] = &value;
     }
-    rows.emplace_back(std::move(prefix), std::move(cells));
+    rows.push_back({std::move(prefix), std::move(cells), &phase});
   }
 
+  /// The phase comes last, after the report's own columns, as in the other result files, where
+  /// it was added after the columns that scripts already read by position.
   [[nodiscard]] std::string text() const {
     std::string out = "variant,seed,step";
     for (const std::string& c : columns)
       out += "," + c;
-    out += '\n';
-    for (const auto& [prefix, cells] : rows) {
-      out += prefix;
+    out += ",phase\n";
+    for (const row_text& row : rows) {
+      out += row.prefix;
       for (std::size_t i = 0; i < columns.size(); ++i) {
         out += ',';
-        if (i < cells.size() && cells[i] != nullptr) append_cell(out, *cells[i]);
+        if (i < row.cells.size() && row.cells[i] != nullptr) append_cell(out, *row.cells[i]);
       }
+      out += ',';
+      out += *row.phase;
       out += '\n';
     }
     return out;
@@ -138,11 +147,13 @@ void write_learner_reports(const std::filesystem::path& dir, const manifest& m,
   std::deque<json> reports;
   std::optional<table_text> scalars;
   std::map<std::string, table_text> tables;
+  const std::vector<phase_index> phases = phase_indices(m);
   for (const run_result& r : results) {
     if (!r.ok) continue;
     for (const learner_report& report : r.reports) {
       const json& parsed = reports.emplace_back(json::parse(report.json));
       const std::string prefix = fmt::format("{},{},{}", m.variants[r.variant_index].variant, r.seed, report.step);
+      const std::string& phase = phases[r.variant_index].ending_at(report.step);
       json row = json::object();
       for (const auto& [name, value] : parsed.items()) {
         if (is_scalar(value)) {
@@ -151,11 +162,11 @@ void write_learner_reports(const std::filesystem::path& dir, const manifest& m,
         }
         table_text& table = tables[name];
         for (const json& entry : value)
-          table.add(prefix, entry);
+          table.add(prefix, entry, phase);
       }
       if (!row.empty()) {
         if (!scalars) scalars.emplace();
-        scalars->add(prefix, reports.emplace_back(std::move(row)));
+        scalars->add(prefix, reports.emplace_back(std::move(row)), phase);
       }
     }
   }

@@ -19,7 +19,7 @@ namespace imrl::runtime {
 
 /// What is wrong with `report` as a report the host can write, or nullopt when it is one: an
 /// object whose members are scalars (number, string, boolean, null) or arrays of objects whose
-/// members are scalars; names of letters, digits and '_', none of them variant, seed or step.
+/// members are scalars; names of letters, digits and '_', none of them variant, seed, phase or step.
 [[nodiscard]] std::optional<std::string> report_problem(const nlohmann::json& report);
 
 /// Whether a file of a run directory named `name` is one that write_learner_reports writes.
@@ -27,8 +27,9 @@ namespace imrl::runtime {
 
 /// Writes learner.csv and every learner_<table>.csv of the runs' reports into `dir`: the columns
 /// variant, seed, step, then every column any run's report gives the table, in the order they
-/// first appear (a report's in the order of its JSON object, by name); a cell a row does not give
-/// is empty, a boolean is 1 or 0, a null is empty. A file is written when some report has
+/// first appear (a report's in the order of its JSON object, by name), then phase (the phase
+/// the report was made in); a cell a row does not give is empty, a boolean is 1 or 0, a null is
+/// empty. A file is written when some report has
 /// the scalar or the table; a table present but empty in every report gives a file of its header.
 void write_learner_reports(const std::filesystem::path& dir, const manifest& m, const std::vector<run_result>& results);
 

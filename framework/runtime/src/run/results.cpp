@@ -91,6 +91,32 @@ nlohmann::json finite_or_null(double v) { return std::isfinite(v) ? nlohmann::js
 
 } // namespace
 
+const std::string& phase_index::ending_at(std::int64_t step) const {
+  const auto found = std::lower_bound(ends.begin(), ends.end(), step);
+  return names.at(found == ends.end() ? names.size() - 1 : static_cast<std::size_t>(found - ends.begin()));
+}
+
+const std::string& phase_index::starting_at(std::int64_t start) const {
+  const auto found = std::upper_bound(ends.begin(), ends.end(), start);
+  return names.at(found == ends.end() ? names.size() - 1 : static_cast<std::size_t>(found - ends.begin()));
+}
+
+phase_index phase_index_of(const experiment& e) {
+  phase_index index;
+  std::int64_t end = 0;
+  for (const phase_settings& p : phases_of(e)) {
+    index.names.push_back(p.name);
+    index.ends.push_back(end += p.steps);
+  }
+  return index;
+}
+
+std::vector<phase_index> phase_indices(const manifest& m) {
+  std::vector<phase_index> out;
+  for (const experiment& e : m.variants) out.push_back(phase_index_of(e));
+  return out;
+}
+
 std::int64_t acquisition_step(const std::vector<bool>& achieved, const std::vector<std::int64_t>& steps) {
   const std::size_t n = achieved.size();
   const std::size_t window = std::min(acquisition_window, n);
@@ -117,6 +143,58 @@ double quantile(std::vector<double> values, double q) {
   return values[lo] + frac * (values[hi] - values[lo]);
 }
 
+namespace {
+
+/// Per event, over the runs' evaluations after `first_step` steps and at most `last_step`: the
+/// acquisition step (counted from first_step) and the final evaluations' achievement.
+nlohmann::json event_summary(const std::vector<const run_result*>& runs, std::int64_t first_step,
+                             std::int64_t last_step) {
+  nlohmann::json events = nlohmann::json::object();
+  const std::size_t event_count = runs.empty() ? 0 : runs.front()->event_names.size();
+  for (std::size_t e = 0; e < event_count; ++e) {
+    nlohmann::json per_seed = nlohmann::json::array();
+    std::vector<double> acquisitions;
+    std::size_t final_total = 0, final_hits = 0;
+    std::vector<double> final_steps;
+    for (const run_result* r : runs) {
+      std::vector<bool> achieved;
+      std::vector<std::int64_t> at;
+      std::vector<std::int32_t> steps;
+      for (const evaluation_row& row : r->evaluation) {
+        if (static_cast<std::size_t>(row.event) != e || row.step <= first_step || row.step > last_step) continue;
+        achieved.push_back(row.achieved);
+        at.push_back(row.step - first_step);
+        steps.push_back(row.steps);
+      }
+      const std::int64_t acq = acquisition_step(achieved, at);
+      per_seed.push_back(acq >= 0 ? nlohmann::json(acq) : nlohmann::json(nullptr));
+      acquisitions.push_back(acq >= 0 ? static_cast<double>(acq) : std::numeric_limits<double>::infinity());
+      for (std::size_t i = achieved.size() - std::min(final_window, achieved.size()); i < achieved.size(); ++i) {
+        ++final_total;
+        final_hits += achieved[i] ? 1 : 0;
+        final_steps.push_back(steps[i]);
+      }
+    }
+    const auto acquired = static_cast<std::size_t>(
+        std::count_if(acquisitions.begin(), acquisitions.end(), [](double a) { return std::isfinite(a); }));
+    events[runs.front()->event_names[e]] = {
+        {"acquisition_step",
+         {{"per_seed", per_seed},
+          {"acquired", acquired},
+          {"median", finite_or_null(quantile(acquisitions, 0.5))},
+          {"q1", finite_or_null(quantile(acquisitions, 0.25))},
+          {"q3", finite_or_null(quantile(acquisitions, 0.75))}}},
+        {"final",
+         {{"evaluations_per_seed", std::min(final_window, final_total / std::max<std::size_t>(runs.size(), 1))},
+          {"achievement_rate", final_total ? finite_or_null(static_cast<double>(final_hits) / static_cast<double>(final_total))
+                                           : nlohmann::json(nullptr)},
+          {"median_steps", finite_or_null(quantile(final_steps, 0.5))}}}};
+  }
+  return events;
+}
+
+} // namespace
+
 nlohmann::json summarize(const manifest& m, const std::vector<run_result>& results) {
   nlohmann::json variants = nlohmann::json::object();
   nlohmann::json failed = nlohmann::json::array();
@@ -130,51 +208,23 @@ nlohmann::json summarize(const manifest& m, const std::vector<run_result>& resul
         failed.push_back({{"variant", m.variants[v].variant}, {"seed", r.seed}, {"reason", r.error}});
       }
     }
-    nlohmann::json events = nlohmann::json::object();
-    const std::size_t event_count = runs.empty() ? 0 : runs.front()->event_names.size();
-    for (std::size_t e = 0; e < event_count; ++e) {
-      nlohmann::json per_seed = nlohmann::json::array();
-      std::vector<double> acquisitions;
-      std::size_t final_total = 0, final_hits = 0;
-      std::vector<double> final_steps;
-      for (const run_result* r : runs) {
-        std::vector<bool> achieved;
-        std::vector<std::int64_t> at;
-        std::vector<std::int32_t> steps;
-        for (const evaluation_row& row : r->evaluation) {
-          if (static_cast<std::size_t>(row.event) != e) continue;
-          achieved.push_back(row.achieved);
-          at.push_back(row.step);
-          steps.push_back(row.steps);
-        }
-        const std::int64_t acq = acquisition_step(achieved, at);
-        per_seed.push_back(acq >= 0 ? nlohmann::json(acq) : nlohmann::json(nullptr));
-        acquisitions.push_back(acq >= 0 ? static_cast<double>(acq) : std::numeric_limits<double>::infinity());
-        for (std::size_t i = achieved.size() - std::min(final_window, achieved.size()); i < achieved.size(); ++i) {
-          ++final_total;
-          final_hits += achieved[i] ? 1 : 0;
-          final_steps.push_back(steps[i]);
-        }
-      }
-      const auto acquired = static_cast<std::size_t>(
-          std::count_if(acquisitions.begin(), acquisitions.end(), [](double a) { return std::isfinite(a); }));
-      events[runs.front()->event_names[e]] = {
-          {"acquisition_step",
-           {{"per_seed", per_seed},
-            {"acquired", acquired},
-            {"median", finite_or_null(quantile(acquisitions, 0.5))},
-            {"q1", finite_or_null(quantile(acquisitions, 0.25))},
-            {"q3", finite_or_null(quantile(acquisitions, 0.75))}}},
-          {"final",
-           {{"evaluations_per_seed", std::min(final_window, final_total / std::max<std::size_t>(runs.size(), 1))},
-            {"achievement_rate", final_total ? finite_or_null(static_cast<double>(final_hits) / static_cast<double>(final_total))
-                                             : nlohmann::json(nullptr)},
-            {"median_steps", finite_or_null(quantile(final_steps, 0.5))}}}};
-    }
+    nlohmann::json events = event_summary(runs, 0, m.variants[v].steps);
     nlohmann::json seeds = nlohmann::json::array();
     for (const run_result* r : runs) seeds.push_back(r->seed);
     variants[m.variants[v].variant] = {
         {"runs", runs.size()}, {"seeds", seeds}, {"steps", m.variants[v].steps}, {"events", events}};
+    if (!m.variants[v].phases.empty()) {
+      // Each phase on its own: its acquisitions counted from the phase's first step.
+      nlohmann::json per_phase = nlohmann::json::object();
+      std::int64_t first_step = 0;
+      for (const phase_settings& p : m.variants[v].phases) {
+        per_phase[p.name] = {{"first_step", first_step},
+                             {"steps", p.steps},
+                             {"events", event_summary(runs, first_step, first_step + p.steps)}};
+        first_step += p.steps;
+      }
+      variants[m.variants[v].variant]["phases"] = std::move(per_phase);
+    }
     if (!m.variants[v].over.empty()) {
       variants[m.variants[v].variant]["over"] = m.variants[v].over;
       variants[m.variants[v].variant]["point"] = m.variants[v].point;
@@ -201,41 +251,51 @@ void write_run_directory(const std::filesystem::path& dir, const manifest& m, co
   std::filesystem::create_directories(dir);
   write_file_atomically(dir / "manifest.resolved.json", m.resolved.dump(2) + "\n");
 
+  const std::vector<phase_index> phases = phase_indices(m);
+  const auto phase_ending_at = [&phases](const run_result& r, std::int64_t step) -> const std::string& {
+    return phases[r.variant_index].ending_at(step);
+  };
   write_file_atomically(dir / "episodes.csv", [&](const content_sink& sink) {
-    long_csv(sink, m, results, "variant,seed,episode,start_step,steps,return_ext,return_int",
+    long_csv(sink, m, results, "variant,seed,episode,start_step,steps,return_ext,return_int,phase",
              [](const run_result& r) -> const auto& { return r.episodes; },
-             [](fmt::memory_buffer& out, const run_result&, const episode_row& e) {
-               fmt::format_to(std::back_inserter(out), FMT_COMPILE("{},{},{},{},{}"), e.episode, e.start_step, e.steps,
-                              e.return_ext, e.return_int);
+             [&phases](fmt::memory_buffer& out, const run_result& r, const episode_row& e) {
+               fmt::format_to(std::back_inserter(out), FMT_COMPILE("{},{},{},{},{},{}"), e.episode, e.start_step,
+                              e.steps, e.return_ext, e.return_int, phases[r.variant_index].starting_at(e.start_step));
              });
   });
-  // One raw_<i> column per signal position (the i-th entry of a variant's motivation list); a
-  // variant with fewer signals leaves the rest empty, so every variant fits one tidy table.
+  // One raw_<i> column per signal position (the i-th entry of a phase's motivation list); a
+  // variant or phase with fewer signals leaves the rest empty, so every run fits one tidy table.
   std::size_t raw_columns = 0;
-  for (const experiment& e : m.variants) raw_columns = std::max(raw_columns, e.motivation.size());
+  for (const experiment& e : m.variants)
+    for (const phase_settings& p : phases_of(e)) raw_columns = std::max(raw_columns, p.motivation.size());
   std::string intrinsic_header = "variant,seed,step,event,reward";
   for (std::size_t i = 0; i < raw_columns; ++i) fmt::format_to(std::back_inserter(intrinsic_header), ",raw_{}", i);
+  intrinsic_header += ",phase";
   write_file_atomically(dir / "intrinsic.csv", [&](const content_sink& sink) {
     long_csv(sink, m, results, intrinsic_header, [](const run_result& r) -> const auto& { return r.intrinsic; },
-             [raw_columns](fmt::memory_buffer& out, const run_result& r, const intrinsic_row& x) {
+             [raw_columns, &phase_ending_at](fmt::memory_buffer& out, const run_result& r, const intrinsic_row& x) {
                fmt::format_to(std::back_inserter(out), FMT_COMPILE("{},{},{}"), x.step, event_name(r, x.event),
                               x.reward);
                const auto row = static_cast<std::size_t>(&x - r.intrinsic.data());
                for (std::size_t i = 0; i < raw_columns; ++i) {
-                 if (i < r.signal_count) {
-                   fmt::format_to(std::back_inserter(out), FMT_COMPILE(",{}"), r.intrinsic_raw[row * r.signal_count + i]);
-                 } else {
+                 const double raw = i < r.signal_count ? r.intrinsic_raw[row * r.signal_count + i]
+                                                       : std::numeric_limits<double>::quiet_NaN();
+                 if (std::isnan(raw)) {
                    out.push_back(',');
+                 } else {
+                   fmt::format_to(std::back_inserter(out), FMT_COMPILE(",{}"), raw);
                  }
                }
+               out.push_back(',');
+               out.append(phase_ending_at(r, x.step));
              });
   });
   write_file_atomically(dir / "evaluation.csv", [&](const content_sink& sink) {
-    long_csv(sink, m, results, "variant,seed,step,event,steps,achieved",
+    long_csv(sink, m, results, "variant,seed,step,event,steps,achieved,phase",
              [](const run_result& r) -> const auto& { return r.evaluation; },
-             [](fmt::memory_buffer& out, const run_result& r, const evaluation_row& x) {
-               fmt::format_to(std::back_inserter(out), FMT_COMPILE("{},{},{},{}"), x.step, event_name(r, x.event),
-                              x.steps, x.achieved ? 1 : 0);
+             [&phase_ending_at](fmt::memory_buffer& out, const run_result& r, const evaluation_row& x) {
+               fmt::format_to(std::back_inserter(out), FMT_COMPILE("{},{},{},{},{}"), x.step, event_name(r, x.event),
+                              x.steps, x.achieved ? 1 : 0, phase_ending_at(r, x.step));
              });
   });
 
@@ -243,11 +303,11 @@ void write_run_directory(const std::filesystem::path& dir, const manifest& m, co
                                                                  : m.variants.front().occupancy.features;
   if (!recorded.empty()) {
     write_file_atomically(dir / "occupancy.csv", [&](const content_sink& sink) {
-      long_csv(sink, m, results, "variant,seed,feature,value,steps",
+      long_csv(sink, m, results, "variant,seed,feature,value,steps,phase",
                [](const run_result& r) -> const auto& { return r.occupancy; },
-               [&recorded](fmt::memory_buffer& out, const run_result&, const occupancy_row& x) {
-                 fmt::format_to(std::back_inserter(out), FMT_COMPILE("{},{},{}"), recorded.at(x.feature), x.value,
-                                x.steps);
+               [&recorded, &phases](fmt::memory_buffer& out, const run_result& r, const occupancy_row& x) {
+                 fmt::format_to(std::back_inserter(out), FMT_COMPILE("{},{},{},{}"), recorded.at(x.feature), x.value,
+                                x.steps, phases[r.variant_index].names.at(x.phase));
                });
     });
   }

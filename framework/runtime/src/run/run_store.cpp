@@ -24,7 +24,7 @@ using json = nlohmann::json;
 
 // Bumped whenever the record layout changes: a store written by another version is refused, not
 // misread.
-constexpr std::uint32_t record_format = 3;
+constexpr std::uint32_t record_format = 4;
 constexpr std::string_view record_magic = "imrl-run";
 constexpr std::uint32_t sweep_format = 1;
 // A saved record is packed: this magic, the record's size (8 bytes) and the record compressed
@@ -135,7 +135,7 @@ private:
 constexpr std::uint64_t intrinsic_row_bytes = 8 + 4 + 8;
 constexpr std::uint64_t evaluation_row_bytes = 8 + 4 + 4 + 1;
 constexpr std::uint64_t episode_row_bytes = 5 * 8;
-constexpr std::uint64_t occupancy_row_bytes = 4 + 2 * 8;
+constexpr std::uint64_t occupancy_row_bytes = 4 + 2 * 8 + 4;
 
 std::string read_whole_file(const fs::path& file) {
   std::ifstream in(file, std::ios::binary);
@@ -341,6 +341,7 @@ std::string_view encode_run_into(std::string& buffer, const run_result& r, std::
     w.i32(static_cast<std::int32_t>(x.feature));
     w.i64(x.value);
     w.i64(x.steps);
+    w.i32(static_cast<std::int32_t>(x.phase));
   }
   w.u64(r.reports.size());
   for (const learner_report& x : r.reports) {
@@ -456,6 +457,7 @@ run_result decode_run(std::string_view bytes, std::string_view variant, std::uin
     x.feature = static_cast<std::uint32_t>(in.i32());
     x.value = in.i64();
     x.steps = in.i64();
+    x.phase = static_cast<std::uint32_t>(in.i32());
   }
   r.reports.resize(in.count(2 * sizeof(std::uint64_t)));
   for (learner_report& x : r.reports) {

@@ -17,6 +17,7 @@
 #include <cmath>
 #include <exception>
 #include <functional>
+#include <limits>
 #include <mutex>
 #include <new>
 #include <optional>
@@ -38,6 +39,7 @@ struct signal_instance {
   std::shared_ptr<motivation> signal;
   signal_combiner combiner;
   std::string_view id;
+  std::int64_t made_at = 0; ///< the training step its schedule counts from: its phase's first
 };
 
 /// What the learner and the signals are given: the world's spec, or with a layer its encoding
@@ -53,12 +55,23 @@ environment_spec composed_spec(const environment_spec& world, const encoding_spe
   return given;
 }
 
+/// The world of a phase: its environment with its task, if any.
+std::shared_ptr<environment> make_world(const phase_settings& phase) {
+  return with_task(phase.environment.library->make_environment(phase.environment.params), phase.task,
+                   phase.environment.plugin);
+}
+
 /// The training components of one run, created in the order that fixes their seeds. Not movable:
-/// the learner and the signals hold references to the specs.
+/// the learner and the signals hold references to the specs. The learner and the layer are made
+/// once, for the first phase's world; each phase that changes the world or the signals replaces
+/// them (replace_world, replace_signals), and the specs of every phase's world are the first's.
 struct run_components {
-  run_components(const experiment& exp, std::uint64_t seed);
+  run_components(const experiment& exp, const phase_settings& first, std::uint64_t seed);
   run_components(const run_components&) = delete;
   run_components& operator=(const run_components&) = delete;
+
+  void replace_world(const phase_settings& phase);
+  void replace_signals(const phase_settings& phase, std::uint64_t motivation_seed, std::int64_t first_step);
 
   std::shared_ptr<environment> env;
   std::shared_ptr<representation> layer;    // null without one
@@ -66,10 +79,49 @@ struct run_components {
   const environment_spec* given = nullptr;  // *composed, or the world's own spec
   std::shared_ptr<learner> agent;
   std::vector<signal_instance> signals;
+
+private:
+  /// The first phase's world, which the learner, the layer and the signals were given: a later
+  /// phase's world is checked against it, and the first phase's environment object is kept
+  /// alive because the spec references point into it.
+  std::shared_ptr<environment> first_world_;
+  std::string_view learner_id_;
 };
 
-run_components::run_components(const experiment& exp, std::uint64_t seed) {
-  env = with_task(exp.environment.library->make_environment(exp.environment.params), exp.task, exp.environment.plugin);
+void run_components::replace_signals(const phase_settings& phase, std::uint64_t motivation_seed,
+                                     std::int64_t first_step) {
+  const predictor* pred = guarded(learner_id_, "get_predictor", first_step, [&] { return agent->get_predictor(); });
+  signals.clear();
+  for (std::size_t i = 0; i < phase.motivation.size(); ++i) {
+    const component& m = phase.motivation[i];
+    signals.push_back({m.library->make_motivation(m.params, motivation_context{*given, pred,
+                                                                               derive_seed(motivation_seed, i),
+                                                                               &first_world_->spec()}),
+                       signal_combiner(m.weight, m.normalize, m.decay), m.plugin, first_step});
+  }
+}
+
+void run_components::replace_world(const phase_settings& phase) {
+  env = make_world(phase);
+  const environment_spec& spec = guarded(phase.environment.plugin, "spec", -1,
+                                         [&]() -> const environment_spec& { return env->spec(); });
+  const environment_spec& first = first_world_->spec();
+  // The manifest checked this already, with instances of its own; a world whose spec depends on
+  // more than its parameters is refused here.
+  const bool same = spec.state_count == first.state_count && spec.action_count == first.action_count &&
+                    spec.events == first.events && spec.features.size() == first.features.size() &&
+                    spec.sparse_features == first.sparse_features;
+  if (!same)
+    throw plugin_error(phase.environment.plugin, "spec",
+                       fmt::format("in phase '{}' the world's spec is not the first phase's, which the learner was "
+                                   "made for",
+                                   phase.name));
+}
+
+run_components::run_components(const experiment& exp, const phase_settings& first, std::uint64_t seed) {
+  learner_id_ = exp.learner.plugin;
+  env = make_world(first);
+  first_world_ = env;
   const environment_spec& world = env->spec();
   given = &world;
   if (exp.representation) {
@@ -81,14 +133,7 @@ run_components::run_components(const experiment& exp, std::uint64_t seed) {
     given = &*composed;
   }
   agent = exp.learner.library->make_learner(exp.learner.params, learner_context{*given, derive_seed(seed, "learner")});
-  const predictor* pred = guarded(exp.learner.plugin, "get_predictor", -1, [&] { return agent->get_predictor(); });
-  const std::uint64_t motivation_seed = derive_seed(seed, "motivation");
-  for (std::size_t i = 0; i < exp.motivation.size(); ++i) {
-    const component& m = exp.motivation[i];
-    signals.push_back({m.library->make_motivation(
-                           m.params, motivation_context{*given, pred, derive_seed(motivation_seed, i), &world}),
-                       signal_combiner(m.weight, m.normalize, m.decay), m.plugin});
-  }
+  replace_signals(first, derive_seed(seed, "motivation"), 0);
 }
 
 /// Refuses a world's spec that the run cannot use, or that contradicts what its descriptor says
@@ -127,11 +172,14 @@ event_set whole_catalogue(event_id event_count) {
   return event_set{event_count >= max_events ? ~std::uint64_t{0} : (std::uint64_t{1} << event_count) - 1};
 }
 
-/// Counts the late steps of a run by the values of the recorded features.
+/// Counts the late steps of a phase by the values of the recorded features.
 class occupancy_counter {
 public:
-  occupancy_counter(const experiment& exp, const environment_spec& spec, std::string_view env_id)
-      : from_step_(static_cast<std::int64_t>(std::floor(exp.occupancy.from * static_cast<double>(exp.steps)))) {
+  /// For phase `phase` (its index), whose first step is `first_step`.
+  occupancy_counter(const experiment& exp, const phase_settings& phase, std::uint32_t index, std::int64_t first_step,
+                    const environment_spec& spec, std::string_view env_id)
+      : phase_(index), from_step_(first_step + static_cast<std::int64_t>(std::floor(
+                                                   exp.occupancy.from * static_cast<double>(phase.steps)))) {
     for (const std::string& name : exp.occupancy.features) {
       const auto found = std::find_if(spec.features.begin(), spec.features.end(),
                                       [&](const feature_spec& f) { return f.name == name; });
@@ -176,7 +224,8 @@ public:
     for (std::size_t i = 0; i < tracked_.size(); ++i) {
       const tracked& f = tracked_[i];
       for (std::size_t k = 0; k < f.values; ++k)
-        out.push_back({static_cast<std::uint32_t>(i), f.low + static_cast<std::int64_t>(k), counts_[f.offset + k]});
+        out.push_back(
+            {static_cast<std::uint32_t>(i), f.low + static_cast<std::int64_t>(k), counts_[f.offset + k], phase_});
     }
     return out;
   }
@@ -189,6 +238,7 @@ private:
     std::size_t values; // how many counts, from low on
   };
 
+  std::uint32_t phase_;
   std::int64_t from_step_;
   std::vector<tracked> tracked_;
   std::vector<std::int64_t> counts_;
@@ -198,11 +248,11 @@ private:
 /// run's task, if any) and its own random streams, so that training never sees that it happened.
 class evaluator {
 public:
-  /// `given` is what the learner reads: the spec that `layer`'s encodings lie in.
-  evaluator(const experiment& exp, std::uint64_t seed, const environment_spec& given)
-      : exp_(exp), env_(with_task(exp.environment.library->make_environment(exp.environment.params), exp.task,
-                                  exp.environment.plugin)),
-        stream_(derive_seed(seed, "evaluation")), world_buffer_(buffer_for(env_->spec())),
+  /// Evaluates in `phase`'s world with its evaluation settings; `given` is what the learner reads:
+  /// the spec that `layer`'s encodings lie in.
+  evaluator(const experiment& exp, const phase_settings& phase, std::uint64_t seed, const environment_spec& given)
+      : exp_(exp), phase_(phase), env_(make_world(phase)), stream_(derive_seed(seed, "evaluation")),
+        world_buffer_(buffer_for(env_->spec())),
         layer_buffer_(buffer_for(given)), first_(env_->spec().events.size()) {}
 
   /// Evaluates `agent` reading the world through `layer` (nullptr: none), which stays frozen.
@@ -211,7 +261,7 @@ public:
     layer_ = layer;
     const auto event_count = static_cast<event_id>(env_->spec().events.size());
     const std::uint64_t episode_seed = derive_seed(stream_, static_cast<std::uint64_t>(index));
-    const evaluation_settings& s = exp_.evaluation;
+    const evaluation_settings& s = phase_.evaluation;
     if (s.policy == policy_request::kind::behavior) {
       std::fill(first_.begin(), first_.end(), 0);
       run_episode(agent,
@@ -239,7 +289,7 @@ private:
 
   /// What the policy reads of the world's observation `o`.
   observation seen(const observation& o, const char* call, std::int64_t at_step) {
-    const observation world = world_buffer_.hold(o, exp_.environment.plugin, call, at_step);
+    const observation world = world_buffer_.hold(o, phase_.environment.plugin, call, at_step);
     if (layer_ == nullptr) return world;
     const std::string_view layer_id = exp_.representation->plugin;
     return layer_buffer_.hold(guarded(layer_id, "encode_frozen", at_step, [&] { return layer_->encode_frozen(world); }),
@@ -248,13 +298,13 @@ private:
 
   evaluation_row row(std::int64_t at_step, event_id e) const {
     const std::int32_t first = first_[static_cast<std::size_t>(e)];
-    const auto horizon = static_cast<std::int32_t>(exp_.evaluation.horizon);
+    const auto horizon = static_cast<std::int32_t>(phase_.evaluation.horizon);
     return evaluation_row{at_step, e, first > 0 ? first : horizon, first > 0};
   }
 
   void run_episode(const learner& agent, const policy_request& request, std::uint64_t episode_seed, event_set wanted,
                    std::int64_t at_step) {
-    const std::string_view env_id = exp_.environment.plugin;
+    const std::string_view env_id = phase_.environment.plugin;
     const std::string_view learner_id = exp_.learner.plugin;
     std::unique_ptr<policy> pi =
         guarded(learner_id, "make_policy", at_step, [&] { return agent.make_policy(request); });
@@ -264,7 +314,7 @@ private:
     guarded(learner_id, "policy.begin_episode", at_step, [&] { pi->begin_episode(obs); });
     const action_id action_count = env_->spec().action_count;
     event_set pending = wanted;
-    for (std::int32_t k = 1; k <= exp_.evaluation.horizon; ++k) {
+    for (std::int32_t k = 1; k <= phase_.evaluation.horizon; ++k) {
       const action_id a = guarded(learner_id, "policy.act", at_step, [&] { return pi->act(obs); });
       if (a < 0 || a >= action_count) {
         throw plugin_error(std::string(learner_id), "policy.act",
@@ -282,6 +332,7 @@ private:
   }
 
   const experiment& exp_;
+  const phase_settings& phase_;
   std::shared_ptr<environment> env_;
   std::uint64_t stream_;
   observation_buffer world_buffer_;
@@ -332,8 +383,8 @@ private:
 /// layer's encoding, or the world's own without a layer). Two buffers of each, s_t and s_t+1.
 class training_view {
 public:
-  training_view(const run_components& c, const experiment& exp)
-      : layer_(c.layer.get()), env_id_(exp.environment.plugin),
+  training_view(const run_components& c, const experiment& exp, std::string_view env_id)
+      : layer_(c.layer.get()), env_id_(env_id),
         layer_id_(exp.representation ? std::string_view(exp.representation->plugin) : std::string_view()),
         world_{buffer_for(c.env->spec()), buffer_for(c.env->spec())}, encoded_{buffer_for(*c.given),
                                                                                buffer_for(*c.given)} {}
@@ -342,6 +393,9 @@ public:
     observation world;
     observation seen; ///< what the learner and transition::obs hold
   };
+
+  /// The world whose observations are held next, named in what they are refused for.
+  void world_id(std::string_view id) { env_id_ = id; }
 
   /// Holds the world's observation `o` in buffer `slot` (0 or 1) and, with a layer, encodes it
   /// (the layer learns from it).
@@ -363,35 +417,42 @@ private:
   observation_buffer encoded_[2];
 };
 
+/// Whether `next` goes on in `previous`'s world: the same environment with the same task.
+bool same_world(const phase_settings& previous, const phase_settings& next) {
+  return previous.environment.plugin == next.environment.plugin &&
+         previous.environment.params == next.environment.params && previous.task == next.task;
+}
+
 void train(const experiment& exp, std::uint64_t seed, run_result& result, std::atomic<std::int64_t>* counter,
            const run_watch& watch) {
-  run_components c(exp, seed);
+  const std::vector<phase_settings> phases = phases_of(exp);
+  run_components c(exp, phases.front(), seed);
   const environment_spec& spec = c.env->spec();
-  const std::string_view env_id = exp.environment.plugin;
+  std::string_view env_id = phases.front().environment.plugin;
   const std::string_view learner_id = exp.learner.plugin;
-  check_spec(spec, exp.environment.library->descriptor().yields, env_id);
+  check_spec(spec, phases.front().environment.library->descriptor().yields, env_id);
   if (exp.representation)
     check_encoding_spec(c.layer->spec(), exp.representation->library->descriptor().yields, exp.representation->plugin);
   result.event_names = spec.events;
-  result.signal_count = c.signals.size();
-  std::vector<double> raw(c.signals.size()); // this step's raw reward of each signal
+  // One raw reward per signal position of any phase; a position that a phase has no signal at
+  // holds NaN (a signal's own rewards are finite).
+  for (const phase_settings& phase : phases) result.signal_count = std::max(result.signal_count, phase.motivation.size());
+  std::vector<double> raw(result.signal_count, std::numeric_limits<double>::quiet_NaN());
   // Room for one salient event per step, up to a million rows, so that the rows of a run of that
   // length are never copied to a larger vector; the pages of the room that no row reaches are never
   // touched and cost no memory.
   const auto expected_rows = static_cast<std::size_t>(std::min<std::int64_t>(exp.steps, std::int64_t{1} << 20));
   result.intrinsic.reserve(expected_rows);
-  result.intrinsic_raw.reserve(expected_rows * c.signals.size());
-  std::unique_ptr<evaluator> eval;
-  if (exp.evaluation.enabled) eval = std::make_unique<evaluator>(exp, seed, *c.given);
-  if (eval) {
-    result.evaluation.reserve(
-        static_cast<std::size_t>(std::min<std::int64_t>(exp.steps / exp.evaluation.every + 1, std::int64_t{1} << 16)) *
-        spec.events.size());
-  }
+  result.intrinsic_raw.reserve(expected_rows * result.signal_count);
+  std::size_t evaluation_rows = 0;
+  for (const phase_settings& phase : phases)
+    if (phase.evaluation.enabled)
+      evaluation_rows += static_cast<std::size_t>(std::min<std::int64_t>(phase.steps / phase.evaluation.every + 1,
+                                                                         std::int64_t{1} << 16)) *
+                         spec.events.size();
+  result.evaluation.reserve(evaluation_rows);
 
-  occupancy_counter occupancy(exp, spec, env_id);
-  const bool counts_occupancy = !exp.occupancy.features.empty();
-  training_view view(c, exp);
+  training_view view(c, exp, env_id);
   int current = 0;
   training_view::pair obs = view.hold(
       current, guarded(env_id, "reset", 0, [&] { return c.env->reset(derive_seed(seed, "environment")); }), "reset", 0);
@@ -400,60 +461,92 @@ void train(const experiment& exp, std::uint64_t seed, run_result& result, std::a
   episode_row episode{0, 0, 0, 0.0, 0.0};
   std::int64_t evaluations = 0;
   std::int64_t unreported = 0;
-  for (std::int64_t t = 0; t < exp.steps; ++t) {
-    const action_id a = guarded(learner_id, "act", t, [&] { return c.agent->act(obs.seen); });
-    if (a < 0 || a >= spec.action_count) {
-      throw plugin_error(std::string(learner_id), "act",
-                         fmt::format("chose action {} outside [0, {})", a, spec.action_count), t);
+  std::int64_t t = 0;
+  for (std::size_t k = 0; k < phases.size(); ++k) {
+    const phase_settings& phase = phases[k];
+    const std::int64_t first_step = t;
+    if (k > 0) {
+      // Every stream of a later phase derives from its own seed, so that adding a phase leaves
+      // the phases before it as they were.
+      const std::uint64_t phase_seed = derive_seed(derive_seed(seed, "phase"), k);
+      if (!same_world(phases[k - 1], phase)) {
+        if (episode.steps > 0) result.episodes.push_back(episode); // cut short by the phase's end
+        episode = episode_row{episode.episode + (episode.steps > 0 ? 1 : 0), t, 0, 0.0, 0.0};
+        c.replace_world(phase);
+        env_id = phase.environment.plugin;
+        view.world_id(env_id);
+        current = 0;
+        obs = view.hold(current,
+                        guarded(env_id, "reset", t, [&] { return c.env->reset(derive_seed(phase_seed, "environment")); }),
+                        "reset", t);
+        guarded(learner_id, "begin_episode", t, [&] { c.agent->begin_episode(obs.seen); });
+      }
+      if (!phase.keep_motivation) {
+        c.replace_signals(phase, derive_seed(phase_seed, "motivation"), t);
+        std::fill(raw.begin(), raw.end(), std::numeric_limits<double>::quiet_NaN());
+      }
     }
-    const step_result r = guarded(env_id, "step", t, [&] { return c.env->step(a); });
-    check_finite(r.reward_ext, env_id, "step", "reward", t);
-    const training_view::pair next = view.hold(1 - current, r.obs, "step", t);
-    if (counts_occupancy) occupancy.count(t, next.world, env_id);
+    std::unique_ptr<evaluator> eval;
+    if (phase.evaluation.enabled) eval = std::make_unique<evaluator>(exp, phase, seed, *c.given);
+    occupancy_counter occupancy(exp, phase, static_cast<std::uint32_t>(k), first_step, spec, env_id);
+    const bool counts_occupancy = !exp.occupancy.features.empty();
+    const std::int64_t end = first_step + phase.steps;
+    for (; t < end; ++t) {
+      const action_id a = guarded(learner_id, "act", t, [&] { return c.agent->act(obs.seen); });
+      if (a < 0 || a >= spec.action_count) {
+        throw plugin_error(std::string(learner_id), "act",
+                           fmt::format("chose action {} outside [0, {})", a, spec.action_count), t);
+      }
+      const step_result r = guarded(env_id, "step", t, [&] { return c.env->step(a); });
+      check_finite(r.reward_ext, env_id, "step", "reward", t);
+      const training_view::pair next = view.hold(1 - current, r.obs, "step", t);
+      if (counts_occupancy) occupancy.count(t, next.world, env_id);
 
-    transition tr{obs.seen,     a,           next.seen, r.reward_ext, 0.0,       r.events,
-                  r.terminated, r.truncated, t,         obs.world,    next.world};
-    double reward_int = 0.0;
-    for (std::size_t i = 0; i < c.signals.size(); ++i) {
-      signal_instance& s = c.signals[i];
-      raw[i] = guarded(s.id, "reward", t, [&] { return s.signal->reward(tr); });
-      check_finite(raw[i], s.id, "reward", "intrinsic reward", t);
-      reward_int += s.combiner.contribution(raw[i], t);
-    }
-    tr.reward_int = reward_int;
-    guarded(learner_id, "observe", t, [&] { c.agent->observe(tr); });
+      transition tr{obs.seen,     a,           next.seen, r.reward_ext, 0.0,       r.events,
+                    r.terminated, r.truncated, t,         obs.world,    next.world};
+      double reward_int = 0.0;
+      for (std::size_t i = 0; i < c.signals.size(); ++i) {
+        signal_instance& s = c.signals[i];
+        raw[i] = guarded(s.id, "reward", t, [&] { return s.signal->reward(tr); });
+        check_finite(raw[i], s.id, "reward", "intrinsic reward", t);
+        reward_int += s.combiner.contribution(raw[i], t - s.made_at);
+      }
+      tr.reward_int = reward_int;
+      guarded(learner_id, "observe", t, [&] { c.agent->observe(tr); });
 
-    r.events.for_each([&](event_id e) {
-      result.intrinsic.push_back(intrinsic_row{t + 1, e, reward_int});
-      result.intrinsic_raw.insert(result.intrinsic_raw.end(), raw.begin(), raw.end());
-    });
-    episode.return_ext += r.reward_ext;
-    episode.return_int += reward_int;
-    ++episode.steps;
-    if (r.terminated || r.truncated) {
-      result.episodes.push_back(episode);
-      episode = episode_row{episode.episode + 1, t + 1, 0, 0.0, 0.0};
-      obs = view.hold(current, guarded(env_id, "reset", t, [&] { return c.env->reset(); }), "reset", t);
-      guarded(learner_id, "begin_episode", t, [&] { c.agent->begin_episode(obs.seen); });
-    } else {
-      obs = next;
-      current = 1 - current;
+      r.events.for_each([&](event_id e) {
+        result.intrinsic.push_back(intrinsic_row{t + 1, e, reward_int});
+        result.intrinsic_raw.insert(result.intrinsic_raw.end(), raw.begin(), raw.end());
+      });
+      episode.return_ext += r.reward_ext;
+      episode.return_int += reward_int;
+      ++episode.steps;
+      if (r.terminated || r.truncated) {
+        result.episodes.push_back(episode);
+        episode = episode_row{episode.episode + 1, t + 1, 0, 0.0, 0.0};
+        obs = view.hold(current, guarded(env_id, "reset", t, [&] { return c.env->reset(); }), "reset", t);
+        guarded(learner_id, "begin_episode", t, [&] { c.agent->begin_episode(obs.seen); });
+      } else {
+        obs = next;
+        current = 1 - current;
+      }
+      if (eval && (t + 1 - first_step) % phase.evaluation.every == 0) {
+        eval->evaluate(*c.agent, c.layer.get(), t + 1, evaluations++, result.evaluation);
+        record_report(*c.agent, learner_id, t + 1, result.reports);
+      }
+      result.steps_done = t + 1;
+      if (++unreported == progress_batch) {
+        if (counter) counter->fetch_add(unreported, std::memory_order_relaxed);
+        unreported = 0;
+        watch.check(t + 1);
+      }
     }
-    if (eval && (t + 1) % exp.evaluation.every == 0) {
-      eval->evaluate(*c.agent, c.layer.get(), t + 1, evaluations++, result.evaluation);
-      record_report(*c.agent, learner_id, t + 1, result.reports);
-    }
-    result.steps_done = t + 1;
-    if (++unreported == progress_batch) {
-      if (counter) counter->fetch_add(unreported, std::memory_order_relaxed);
-      unreported = 0;
-      watch.check(t + 1);
-    }
+    const bool reported_at_end = !result.reports.empty() && result.reports.back().step == end;
+    if (!reported_at_end) record_report(*c.agent, learner_id, end, result.reports);
+    const std::vector<occupancy_row> counted = occupancy.rows();
+    result.occupancy.insert(result.occupancy.end(), counted.begin(), counted.end());
   }
   if (episode.steps > 0) result.episodes.push_back(episode);
-  const bool reported_at_end = !result.reports.empty() && result.reports.back().step == exp.steps;
-  if (!reported_at_end) record_report(*c.agent, learner_id, exp.steps, result.reports);
-  result.occupancy = occupancy.rows();
   if (counter) counter->fetch_add(unreported, std::memory_order_relaxed);
 }
 

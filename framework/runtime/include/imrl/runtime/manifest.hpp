@@ -80,7 +80,26 @@ struct task_settings {
   std::vector<std::pair<std::string, double>> reward_events;
   bool end_episode_on_reward = false;
   bool replace_world_reward = false;
+  friend bool operator==(const task_settings&, const task_settings&) = default;
 };
+
+/// One phase of a development (manifest key `phases`): `steps` training steps in this phase's
+/// world, with its signals, evaluation and task, of the one learner (and layer) that carries over
+/// from the phase before with everything it learned.
+struct phase_settings {
+  std::string name;
+  std::int64_t steps = 0;
+  component environment;
+  std::vector<component> motivation;
+  /// Goes on with the previous phase's signal instances (what they learned, their schedules' time)
+  /// instead of making them anew from `motivation`, which then holds the previous phase's.
+  bool keep_motivation = false;
+  evaluation_settings evaluation;
+  std::optional<task_settings> task; ///< absent: the world's own reward
+};
+
+/// The phase an experiment without `phases` runs as: the experiment itself.
+inline constexpr std::string_view single_phase_name = "main";
 
 /// One variant, fully resolved: what one run needs.
 struct experiment {
@@ -95,6 +114,9 @@ struct experiment {
   evaluation_settings evaluation;
   std::optional<task_settings> task; ///< absent: the world's own reward
   occupancy_settings occupancy; ///< the manifest's, the same for every variant
+  /// With `phases`: each phase, in order, their steps summing to `steps`; environment, motivation,
+  /// evaluation and task above are then the unpatched base's. Empty: one phase (phases_of).
+  std::vector<phase_settings> phases;
   /// A point of the manifest's sweep only: the variant it is combined with ("base" or a named
   /// variant), and its values, pointer (as the sweep writes it) -> value. Empty otherwise.
   std::string over;
@@ -115,12 +137,15 @@ struct manifest {
   nlohmann::json resolved;               ///< the whole manifest with every default filled in
 };
 
+/// The phases `e` runs: e.phases, or without any, one phase named single_phase_name that is `e`.
+[[nodiscard]] std::vector<phase_settings> phases_of(const experiment& e);
+
 /// Validates `doc` and resolves every plugin through `resolver` (after appending the manifest's
 /// plugin_path). Throws user_error whose message names the file, the JSON pointer of the bad value,
 /// its line when it can be found in source.text, what was expected, and "did you mean" for near
 /// misses. Ids: "manifest.unknown_key", "manifest.missing_key", "manifest.type", "manifest.range",
 /// "manifest.choice", "manifest.kind", "manifest.capability", "manifest.reads", "manifest.variant",
-/// "manifest.conflict" and "manifest.duplicate" (seeds, sweep), "manifest.sweep", "manifest.nothing_to_run", and the
+/// "manifest.conflict" and "manifest.duplicate" (seeds, sweep, phases), "manifest.sweep", "manifest.phase", "manifest.nothing_to_run", and the
 /// resolver's own ("registry.unknown_id", ...) prefixed with where the id is written. With a
 /// `task`, the environment is created once per distinct (plugin, params) to read its event
 /// catalogue; an exception from it is reported as its "plugin.exception" at /environment.
@@ -128,15 +153,18 @@ struct manifest {
 /// Numbers: an integer is accepted where a real is expected, and a real with no fractional part
 /// (2.0, 1e3) where an integer is; params and the resolved manifest hold them converted to the
 /// expected type. The base is validated as a complete experiment even when run_base is false. A
-/// variant may change only environment, representation, learner, motivation, steps, evaluation and
-/// task; an error in a value its patch sets points into the patch (/variants/<name>/...), an error
+/// variant may change only environment, representation, learner, motivation, steps, evaluation,
+/// task and phases; an error in a value its patch sets points into the patch (/variants/<name>/...), an error
 /// in a base value that only the variant rejects points at the base value and adds "(in variant
 /// '<name>')".
 /// Evaluation policy "skill" is refused for a learner without skill_policy_capability only while
 /// evaluation is enabled. A `sweep` maps pointers into the experiment keys to lists of values;
 /// every point (the product of the lists, or with sweep_mode "zip" the lists paired) is resolved
 /// over the base and over each named variant, and an error in a value a point sets points into
-/// the sweep (/sweep/<pointer>/<index>) and names the point's variant.
+/// the sweep (/sweep/<pointer>/<index>) and names the point's variant. `phases` lists phases, each
+/// {name, steps, keep_motivation} and merge patches over the experiment for environment,
+/// motivation, evaluation and task; each phase is resolved as the experiment so patched, and its
+/// world must have the first phase's spec (else "manifest.phase", naming what differs).
 [[nodiscard]] manifest resolve_manifest(const nlohmann::json& doc, const manifest_source& source,
                                         plugin_resolver& resolver);
 

@@ -41,6 +41,22 @@ inline constexpr std::array<const char*, 8> run_directory_files{
     "manifest.resolved.json", "provenance.json", "episodes.csv", "intrinsic.csv",
     "evaluation.csv",         "runs.csv",        "summary.json", "occupancy.csv"};
 
+/// The phase (phases_of) that a row of the result files belongs to, found by its training step:
+/// the `phase` column of every result file.
+struct phase_index {
+  std::vector<std::string> names;
+  std::vector<std::int64_t> ends; ///< training steps taken when each phase ends, increasing
+  /// The phase of a row at `step` steps taken, a phase's last step included (an intrinsic row, an
+  /// evaluation, a learner report): the first phase ending at or after it.
+  [[nodiscard]] const std::string& ending_at(std::int64_t step) const;
+  /// The phase in which what began after `start` steps taken began (an episode): the first phase
+  /// ending after it.
+  [[nodiscard]] const std::string& starting_at(std::int64_t start) const;
+};
+[[nodiscard]] phase_index phase_index_of(const experiment& e);
+/// phase_index_of each of m.variants, in order.
+[[nodiscard]] std::vector<phase_index> phase_indices(const manifest& m);
+
 /// Acquisition step of one event in one run: the first evaluation step at which the event is
 /// achieved and from which it is achieved in at least 8 of the 10 evaluations starting there
 /// (the window is all evaluations when there are fewer than 10). -1 when never acquired.

@@ -42,6 +42,7 @@ struct occupancy_row {
   std::uint32_t feature; ///< index into the experiment's occupancy.features
   std::int64_t value;
   std::int64_t steps;
+  std::uint32_t phase = 0; ///< index into the experiment's phases_of(): the late steps of that phase
 };
 
 /// What the learner said it had learned (learner::report()) at one point of training: learner.csv
@@ -69,9 +70,10 @@ struct run_result {
   std::vector<std::string> event_names; ///< the environment's catalogue, for the event ids below
   std::vector<intrinsic_row> intrinsic;
   /// Each signal's raw reward at each intrinsic row: row i's values are
-  /// intrinsic_raw[i * signal_count .. (i + 1) * signal_count).
+  /// intrinsic_raw[i * signal_count .. (i + 1) * signal_count), NaN at a position where the row's
+  /// phase has no signal.
   std::vector<double> intrinsic_raw;
-  std::size_t signal_count = 0;
+  std::size_t signal_count = 0; ///< signal positions: the most signals of any phase
   std::vector<evaluation_row> evaluation;
   std::vector<episode_row> episodes;
   /// For each recorded feature, in order, one row per value between its bounds.
