@@ -474,6 +474,7 @@ void train(const experiment& exp, std::uint64_t seed, run_result& result, std::a
         episode = episode_row{episode.episode + (episode.steps > 0 ? 1 : 0), t, 0, 0.0, 0.0};
         c.replace_world(phase);
         env_id = phase.environment.plugin;
+        check_spec(c.env->spec(), phase.environment.library->descriptor().yields, env_id);
         view.world_id(env_id);
         current = 0;
         obs = view.hold(current,
