@@ -120,7 +120,28 @@ TEST_F(e2e, ATaskPhaseAfterPlayHasItsOwnWorldSignalsEvaluationAndRows) {
   for (std::size_t i = 1; i < occupancy.size(); ++i) late[occupancy[i].back()] += std::stol(occupancy[i].at(4));
   EXPECT_EQ(late, (std::map<std::string, long>{{"bell", 2 * 500}, {"play", 2 * 750}}));
   const auto summary = nlohmann::json::parse(read(out("p") / "summary.json"));
-  EXPECT_EQ(summary.at("variants").at("base").at("phases").at("bell").at("first_step"), 1500);
+  const auto& bell = summary.at("variants").at("base").at("phases").at("bell");
+  EXPECT_EQ(bell.at("first_step"), 1500);
+  // The task pays 1 per bell and nothing else, so its reward is told by intrinsic.csv's bell rows:
+  // the first in the phase, and how many ring in its last tenth (steps 2401 to 2500).
+  std::map<std::string, std::vector<long>> bells; // seed -> steps of its bells in the bell phase
+  for (const auto& row : csv_rows(out("p") / "intrinsic.csv"))
+    if (row.back() == "bell" && row.at(3) == "bell") {
+      bells[row.at(1)].push_back(std::stol(row.at(2)));
+    }
+  const auto& first = bell.at("extrinsic").at("first_reward_step").at("per_seed");
+  const auto& late_rewards = bell.at("extrinsic").at("late_reward_per_1000_steps").at("per_seed");
+  ASSERT_EQ(first.size(), 2U);
+  for (int seed = 0; seed < 2; ++seed) {
+    const std::vector<long>& rung = bells[std::to_string(seed)];
+    if (rung.empty()) {
+      EXPECT_TRUE(first.at(seed).is_null()) << seed;
+    } else {
+      EXPECT_EQ(first.at(seed), rung.front() - 1500) << seed;
+    }
+    const auto in_last_tenth = std::count_if(rung.begin(), rung.end(), [](long step) { return step > 2400; });
+    EXPECT_DOUBLE_EQ(late_rewards.at(seed).get<double>(), 1000.0 * static_cast<double>(in_last_tenth) / 100.0) << seed;
+  }
 }
 
 TEST_F(e2e, APhaseInAnotherWorldOrChangingTheLearnerIsRefusedNamingWhy) {

@@ -69,6 +69,12 @@ void expect_identical(const run_result& a, const run_result& b) {
     EXPECT_EQ(a.occupancy[i].steps, b.occupancy[i].steps);
     EXPECT_EQ(a.occupancy[i].phase, b.occupancy[i].phase);
   }
+  ASSERT_EQ(a.phase_rewards.size(), b.phase_rewards.size());
+  for (std::size_t i = 0; i < a.phase_rewards.size(); ++i) {
+    EXPECT_EQ(a.phase_rewards[i].first_reward_step, b.phase_rewards[i].first_reward_step);
+    EXPECT_EQ(a.phase_rewards[i].late_reward, b.phase_rewards[i].late_reward);
+    EXPECT_EQ(a.phase_rewards[i].late_steps, b.phase_rewards[i].late_steps);
+  }
   ASSERT_EQ(a.reports.size(), b.reports.size());
   for (std::size_t i = 0; i < a.reports.size(); ++i) {
     EXPECT_EQ(a.reports[i].step, b.reports[i].step);
@@ -91,6 +97,7 @@ run_result awkward_result() {
   r.evaluation = {{250, 0, 17, true}, {250, 2, 150, false}};
   r.episodes = {{0, 0, 250, -2.49, 0.7071067811865476}, {1, 250, 3, 1.0, 0.0}};
   r.occupancy = {{0, -1, 7, 0}, {0, 0, 0, 0}, {1, 3, 1LL << 40, 2}};
+  r.phase_rewards = {{-1, 0.0, 250}, {17, 2.5, 1000}};
   r.reports = {{250, R"({"steps":250,"options":[{"event":"a,\"b\""}]})"}, {1234, ""}};
   return r;
 }

@@ -193,6 +193,39 @@ nlohmann::json event_summary(const std::vector<const run_result*>& runs, std::in
   return events;
 }
 
+/// What the extrinsic reward of phase `k` came to over the runs: the steps into the phase until
+/// the first reward (null for a seed that never earned one), and the reward per 1,000 steps over
+/// the phase's last tenth.
+nlohmann::json reward_summary(const std::vector<const run_result*>& runs, std::size_t k) {
+  nlohmann::json first = nlohmann::json::array();
+  nlohmann::json late = nlohmann::json::array();
+  std::vector<double> firsts, lates;
+  for (const run_result* r : runs) {
+    const phase_reward& earned = r->phase_rewards.at(k);
+    const bool rewarded = earned.first_reward_step >= 0;
+    first.push_back(rewarded ? nlohmann::json(earned.first_reward_step) : nlohmann::json(nullptr));
+    firsts.push_back(rewarded ? static_cast<double>(earned.first_reward_step)
+                              : std::numeric_limits<double>::infinity());
+    const double per_1000 =
+        earned.late_steps > 0 ? 1000.0 * earned.late_reward / static_cast<double>(earned.late_steps) : 0.0;
+    late.push_back(per_1000);
+    lates.push_back(per_1000);
+  }
+  const auto rewarded = static_cast<std::size_t>(
+      std::count_if(firsts.begin(), firsts.end(), [](double x) { return std::isfinite(x); }));
+  return {{"first_reward_step",
+           {{"per_seed", first},
+            {"rewarded", rewarded},
+            {"median", finite_or_null(quantile(firsts, 0.5))},
+            {"q1", finite_or_null(quantile(firsts, 0.25))},
+            {"q3", finite_or_null(quantile(firsts, 0.75))}}},
+          {"late_reward_per_1000_steps",
+           {{"per_seed", late},
+            {"median", finite_or_null(quantile(lates, 0.5))},
+            {"q1", finite_or_null(quantile(lates, 0.25))},
+            {"q3", finite_or_null(quantile(lates, 0.75))}}}};
+}
+
 } // namespace
 
 nlohmann::json summarize(const manifest& m, const std::vector<run_result>& results) {
@@ -217,10 +250,12 @@ nlohmann::json summarize(const manifest& m, const std::vector<run_result>& resul
       // Each phase on its own: its acquisitions counted from the phase's first step.
       nlohmann::json per_phase = nlohmann::json::object();
       std::int64_t first_step = 0;
-      for (const phase_settings& p : m.variants[v].phases) {
+      for (std::size_t k = 0; k < m.variants[v].phases.size(); ++k) {
+        const phase_settings& p = m.variants[v].phases[k];
         per_phase[p.name] = {{"first_step", first_step},
                              {"steps", p.steps},
-                             {"events", event_summary(runs, first_step, first_step + p.steps)}};
+                             {"events", event_summary(runs, first_step, first_step + p.steps)},
+                             {"extrinsic", reward_summary(runs, k)}};
         first_step += p.steps;
       }
       variants[m.variants[v].variant]["phases"] = std::move(per_phase);

@@ -136,6 +136,7 @@ constexpr std::uint64_t intrinsic_row_bytes = 8 + 4 + 8;
 constexpr std::uint64_t evaluation_row_bytes = 8 + 4 + 4 + 1;
 constexpr std::uint64_t episode_row_bytes = 5 * 8;
 constexpr std::uint64_t occupancy_row_bytes = 4 + 2 * 8 + 4;
+constexpr std::uint64_t phase_reward_bytes = 3 * 8;
 
 std::string read_whole_file(const fs::path& file) {
   std::ifstream in(file, std::ios::binary);
@@ -300,7 +301,7 @@ std::string_view encode_run_into(std::string& buffer, const run_result& r, std::
   for (const learner_report& x : r.reports) size += word + record_writer::text_size(x.json);
   size += word + r.intrinsic.size() * intrinsic_row_bytes + word + word + r.intrinsic_raw.size() * sizeof(double) +
           word + r.evaluation.size() * evaluation_row_bytes + word + r.episodes.size() * episode_row_bytes + word +
-          r.occupancy.size() * occupancy_row_bytes;
+          r.occupancy.size() * occupancy_row_bytes + word + r.phase_rewards.size() * phase_reward_bytes;
   record_writer w(buffer, size);
   w.text(record_magic);
   w.u64(record_format);
@@ -342,6 +343,12 @@ std::string_view encode_run_into(std::string& buffer, const run_result& r, std::
     w.i64(x.value);
     w.i64(x.steps);
     w.i32(static_cast<std::int32_t>(x.phase));
+  }
+  w.u64(r.phase_rewards.size());
+  for (const phase_reward& x : r.phase_rewards) {
+    w.i64(x.first_reward_step);
+    w.f64(x.late_reward);
+    w.i64(x.late_steps);
   }
   w.u64(r.reports.size());
   for (const learner_report& x : r.reports) {
@@ -458,6 +465,12 @@ run_result decode_run(std::string_view bytes, std::string_view variant, std::uin
     x.value = in.i64();
     x.steps = in.i64();
     x.phase = static_cast<std::uint32_t>(in.i32());
+  }
+  r.phase_rewards.resize(in.count(phase_reward_bytes));
+  for (phase_reward& x : r.phase_rewards) {
+    x.first_reward_step = in.i64();
+    x.late_reward = in.f64();
+    x.late_steps = in.i64();
   }
   r.reports.resize(in.count(2 * sizeof(std::uint64_t)));
   for (learner_report& x : r.reports) {

@@ -492,6 +492,8 @@ void train(const experiment& exp, std::uint64_t seed, run_result& result, std::a
     occupancy_counter occupancy(exp, phase, static_cast<std::uint32_t>(k), first_step, spec, env_id);
     const bool counts_occupancy = !exp.occupancy.features.empty();
     const std::int64_t end = first_step + phase.steps;
+    phase_reward& earned = result.phase_rewards.emplace_back();
+    const std::int64_t late_from = end - phase.steps / 10;
     for (; t < end; ++t) {
       const action_id a = guarded(learner_id, "act", t, [&] { return c.agent->act(obs.seen); });
       if (a < 0 || a >= spec.action_count) {
@@ -500,6 +502,11 @@ void train(const experiment& exp, std::uint64_t seed, run_result& result, std::a
       }
       const step_result r = guarded(env_id, "step", t, [&] { return c.env->step(a); });
       check_finite(r.reward_ext, env_id, "step", "reward", t);
+      if (r.reward_ext > 0.0 && earned.first_reward_step < 0) earned.first_reward_step = t + 1 - first_step;
+      if (t >= late_from) {
+        earned.late_reward += r.reward_ext;
+        ++earned.late_steps;
+      }
       const training_view::pair next = view.hold(1 - current, r.obs, "step", t);
       if (counts_occupancy) occupancy.count(t, next.world, env_id);
 

@@ -52,6 +52,15 @@ struct learner_report {
   std::string json;  ///< the report, as JSON text
 };
 
+/// What the extrinsic reward (the world's, or its task's) of one phase of a run came to.
+struct phase_reward {
+  /// Steps into the phase up to the first step whose extrinsic reward is positive (1: its first
+  /// step), or -1 when none was.
+  std::int64_t first_reward_step = -1;
+  double late_reward = 0.0;     ///< extrinsic reward summed over the phase's last tenth
+  std::int64_t late_steps = 0;  ///< the steps of that last tenth
+};
+
 /// What one run produced. Every field is saved, one by one, in the run's record (run_store.cpp's
 /// encode_run): a field added here must be added there too, or a resumed sweep loses it.
 struct run_result {
@@ -76,8 +85,10 @@ struct run_result {
   std::size_t signal_count = 0; ///< signal positions: the most signals of any phase
   std::vector<evaluation_row> evaluation;
   std::vector<episode_row> episodes;
-  /// For each recorded feature, in order, one row per value between its bounds.
+  /// For each phase, and in it each recorded feature, in order, one row per value between its
+  /// bounds.
   std::vector<occupancy_row> occupancy;
+  std::vector<phase_reward> phase_rewards; ///< one per phase, in order (phases_of)
   /// The learner's report after every evaluation and at the end of training, in order; none when
   /// its report is empty.
   std::vector<learner_report> reports;
