@@ -102,6 +102,18 @@ class metric_group:
     metrics: list
     # (value, label) of a line across the figure, such as the value given to censored seeds
     reference_line: object = None
+    # The variants it measures, when not all of them (those that have a phase), and the one its
+    # P(beats ...) is against, when not the comparison's baseline.
+    variants: object = None
+    baseline: object = None
+
+
+def baseline_of(context, group):
+    return group.baseline or context["baseline"]
+
+
+def variants_of(context, group):
+    return group.variants or list(context["seeds"])
 
 
 def read_json_object(path):
@@ -356,6 +368,69 @@ def occupancy_groups(occupancy, seeds):
     return groups
 
 
+def phase_groups(summary, summary_path, seeds, baseline, manifest):
+    """For each phase of a development (summary.json's "phases"), over the variants that have a
+    phase of that name: the acquisition step of each event counted from the phase's first step,
+    the steps to the phase's first extrinsic reward, and its extrinsic reward per 1,000 steps over
+    its last tenth. Against the comparison's baseline when it has the phase, else the first
+    variant that has it."""
+    phases_of = {variant: object_at(summary["variants"][variant], "phases") for variant in seeds}
+    # In the order the manifest lists them (summary.json's objects are sorted by name).
+    listed = [phase.get("name") for variant in seeds
+              for phase in plot.variant_settings(manifest, variant).get("phases") or []
+              if isinstance(phase, dict)]
+    names = [name for name in plot.ordered_unique(listed + [name for variant in seeds for name in phases_of[variant]])
+             if any(name in phases_of[variant] for variant in seeds)]
+    groups = []
+    for name in names:
+        having = {variant: variant_seeds for variant, variant_seeds in seeds.items()
+                  if isinstance(phases_of[variant].get(name), dict)}
+        phase = {variant: phases_of[variant][name] for variant in having}
+        steps = {variant: positive_int(phase[variant].get("steps")) or 1 for variant in having}
+        against = baseline if baseline in having else next(iter(having))
+        view = {"acquisition": summary.get("acquisition"),
+                "variants": {variant: {"events": object_at(phase[variant], "events")} for variant in having}}
+        events = plot.ordered_unique([event for variant in having for event in view["variants"][variant]["events"]])
+        acquisition = acquisition_group(view, summary_path, having, steps, events)
+        acquisition.key = f"phase-{plot.file_safe(name)}-acquisition-step"
+        acquisition.title = f"Phase {name}: acquisition step"
+        acquisition.definition = (f"Counted from the phase's first step, over the evaluations of phase {name} "
+                                  f"alone. {acquisition.definition}").replace("the run length", "the phase's length")
+        first, first_censored, late = {}, {}, {}
+        for variant, variant_seeds in having.items():
+            extrinsic = object_at(phase[variant], "extrinsic")
+            per_seed = object_at(extrinsic, "first_reward_step").get("per_seed")
+            rates = object_at(extrinsic, "late_reward_per_1000_steps").get("per_seed")
+            if not isinstance(per_seed, list) or not isinstance(rates, list) \
+                    or len(per_seed) != len(variant_seeds) or len(rates) != len(variant_seeds):
+                raise plot.input_error(f"{summary_path}: variant {variant}, phase {name}: the extrinsic "
+                                       "reward's per_seed does not match the variant's seeds")
+            first[variant] = [(str(seed), float(steps[variant]) if step is None else float(step))
+                              for seed, step in zip(variant_seeds, per_seed)]
+            first_censored[variant] = sum(step is None for step in per_seed)
+            late[variant] = [(str(seed), float(rate)) for seed, rate in zip(variant_seeds, rates)]
+        common = {"variants": list(having), "baseline": against}
+        groups.append(dataclasses.replace(acquisition, **common))
+        if any(first_censored[variant] < len(having[variant]) for variant in having):
+            groups.append(metric_group(
+                f"phase-{plot.file_safe(name)}-first-reward", f"Phase {name}: first extrinsic reward",
+                "training steps", "lower",
+                f"The steps into phase {name} up to the first step whose extrinsic reward (the "
+                "world's, or the phase's task's) is positive (summary.json). A seed that never earns "
+                "one counts as the phase's length; the column \"never\" counts those seeds. Lower "
+                "is better.",
+                0, "never", [metric("first-reward", "first reward", first, first_censored)], **common))
+        if not any(value != 0 for runs in late.values() for _, value in runs):
+            continue  # a phase without extrinsic reward, such as play in the dark
+        groups.append(metric_group(
+            f"phase-{plot.file_safe(name)}-late-reward", f"Phase {name}: late extrinsic reward",
+            f"reward per {RETURN_PER_STEPS:,} steps", "higher",
+            f"The extrinsic reward of the last tenth of phase {name}, per {RETURN_PER_STEPS:,} steps "
+            "(summary.json). Higher is better.",
+            2, None, [metric("late-reward", "last tenth of the phase", late)], **common))
+    return groups
+
+
 def estimate(group, item, baseline, seed, resamples):
     """Per variant: the seeds and their values, the IQM with its interval and, when the group has
     a better direction and the variant is not the baseline, P(beats baseline) with its interval."""
@@ -421,7 +496,10 @@ def markdown_report(context, groups, results):
         "",
     ]
     for group in groups:
+        baseline = baseline_of(context, group)
         lines += [f"## {group.title}", "", group.definition, ""]
+        if group.baseline is not None:
+            lines += [f"Variants: {', '.join(variants_of(context, group))}; baseline: **{baseline}**.", ""]
         lines += [f"![{group.title}](figures/compare-{group.key}.png)", ""]
         header = ["variant", "IQM [95% CI]"]
         if group.better is not None:
@@ -434,7 +512,7 @@ def markdown_report(context, groups, results):
                       "| " + " | ".join(header) + " |",
                       "| --- |" + " ---: |" * (len(header) - 1)]
             estimates = results[group.key][item.key]
-            for variant in seeds:
+            for variant in variants_of(context, group):
                 entry = estimates.get(variant)
                 if entry is None:
                     cells = [variant, "no data"] + ([""] if group.better is not None else []) \
@@ -477,7 +555,7 @@ def json_report(context, groups, results):
         },
         "groups": [{
             "id": group.key, "title": group.title, "unit": group.unit, "better": group.better,
-            "definition": group.definition,
+            "definition": group.definition, "baseline": baseline_of(context, group),
             "metrics": [{"id": item.key, "label": item.label,
                          "variants": results[group.key][item.key]} for item in group.metrics],
         } for group in groups],
@@ -503,7 +581,7 @@ def write_text(path, text):
 
 def draw_group(context, group, results, folder):
     """The IQM of every variant with its interval, one cluster of variants per metric."""
-    variants = list(context["seeds"])
+    variants = variants_of(context, group)
     clusters = len(group.metrics)
     width = min(18.0, max(6.5, 4.5 + 0.6 * clusters + 0.22 * clusters * len(variants)))
     fig, ax = plt.subplots(figsize=(width, 4.8), layout="constrained")
@@ -532,7 +610,7 @@ def draw_group(context, group, results, folder):
         # the IQM, and error bars cannot show that.
         lows, highs = zip(*(entry["ci"] for _, entry in points))
         ax.vlines(x, lows, highs, color=colour, linewidth=1.6)
-        label = f"{variant} (baseline)" if variant == context["baseline"] else variant
+        label = f"{variant} (baseline)" if variant == baseline_of(context, group) else variant
         ax.plot(x, [entry["iqm"] for _, entry in points], linestyle="none", marker=marker,
                 markersize=6, color=colour, label=label)
     crowded = clusters > 6
@@ -583,17 +661,20 @@ def compare_run(run_dir, baseline, resamples, bootstrap_seed):
     if any(row["return_ext"] != 0 for row in episodes):
         groups += [late_return_group(late), reward_interval_group(late)]
     groups.append(option_use.compare_group(run_dir, seeds, metric, metric_group))
+    run_baseline = choose_baseline(baseline, manifest, seeds, manifest_path)
     groups = [group for group in groups if group is not None and group.metrics] \
-        + occupancy_groups(occupancy, seeds)
+        + occupancy_groups(occupancy, seeds) \
+        + [group for group in phase_groups(summary, summary_path, seeds, run_baseline, manifest)
+           if group.metrics]
     context = {
         "name": str(manifest.get("name", os.path.basename(os.path.abspath(run_dir)))),
-        "baseline": choose_baseline(baseline, manifest, seeds, manifest_path),
+        "baseline": run_baseline,
         "seeds": seeds,
         "resamples": resamples,
         "bootstrap_seed": bootstrap_seed,
     }
-    results = {group.key: {item.key: estimate(group, item, context["baseline"], bootstrap_seed,
-                                              resamples)
+    results = {group.key: {item.key: estimate(group, item, baseline_of(context, group),
+                                              bootstrap_seed, resamples)
                            for item in group.metrics}
                for group in groups}
 

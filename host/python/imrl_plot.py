@@ -387,20 +387,27 @@ def steps_to_event_quartiles(rows, horizon):
     return result
 
 
-def draw_steps_to_event(context, variant, settings, stem):
+def draw_steps_to_event(context, variant, settings, stem, phase=None):
     """Figure 3: at each evaluation, the median over seeds of the steps to each event (the horizon
-    when it did not occur), with the interquartile range shaded."""
+    when it did not occur), with the interquartile range shaded. With `phase` (a phase of the
+    resolved manifest, with its "first_step"), that phase's evaluations alone, in steps from its
+    first step."""
+    if phase is not None:
+        settings = phase
     evaluation = settings.get("evaluation") if isinstance(settings.get("evaluation"), dict) else {}
     horizon = positive_number(evaluation.get("horizon"), DEFAULT_HORIZON)
     total_steps = positive_number(settings.get("steps"), None)
     rows = context["evaluation_of"](variant)
+    if phase is not None:
+        rows = rows[rows["phase"] == phase["name"]].assign(step=lambda r: r["step"] - phase["first_step"])
     seeds = unique_in_order(rows["seed"])
     fig, ax = plt.subplots(figsize=(9.0, 4.8), layout="constrained")
     style_axes(ax)
     ax.set_ylim(0, horizon * 1.03)  # a little room so a line at the horizon is not cut in half
     ax.yaxis.set_major_locator(horizon_locator(horizon))
     ax.axhline(horizon, color="0.6", linewidth=0.8, linestyle=(0, (4, 3)))
-    ax.set_xlabel("training steps")
+    ax.set_xlabel("training steps" if phase is None else
+                  f"training steps in phase {phase['name']} (from step {phase['first_step']:,} of the run)")
     ax.set_ylabel("steps to event")
     epsilon = evaluation.get("epsilon", 0)
     epsilon = f"{epsilon:g}" if isinstance(epsilon, (int, float)) else str(epsilon)
@@ -427,6 +434,8 @@ def draw_steps_to_event(context, variant, settings, stem):
         place_legend(ax, [Patch(color="0.5", alpha=0.25, label="interquartile range"),
                           Line2D([], [], color="0.6", linewidth=0.8, linestyle=(0, (4, 3)),
                                  label="horizon (not achieved)")])
+    if phase is not None:
+        details = (f"phase {phase['name']}: {details[0]}", *details[1:])
     set_title(ax, context["name"], variant, *details)
     write_figure(fig, context["out"], stem)
 
@@ -470,7 +479,13 @@ def plot_run(run_dir, out_dir, bin_width):
     # Imported here, as it imports this module for its readers and figure writer.
     import imrl_option_use as option_use
     manifest = read_manifest(run_dir)
-    evaluation = read_frame(os.path.join(run_dir, "evaluation.csv"), EVALUATION_COLUMNS,
+    # The phase column is read only for a development in phases: a run directory written before
+    # phases existed has none, and without phases every row is phase "main".
+    patches = manifest.get("variants") if isinstance(manifest.get("variants"), dict) else {}
+    phased = any(isinstance(document, dict) and isinstance(document.get("phases"), list)
+                 for document in [manifest, *patches.values()])
+    evaluation = read_frame(os.path.join(run_dir, "evaluation.csv"),
+                            EVALUATION_COLUMNS + (("phase",) if phased else ()),
                             {"step", "steps", "achieved"})
     intrinsic = read_frame(os.path.join(run_dir, "intrinsic.csv"), INTRINSIC_COLUMNS,
                            {"step", "reward"})
@@ -521,6 +536,13 @@ def plot_run(run_dir, out_dir, bin_width):
                                       f"({last_step:,.0f} steps)")))
         jobs.append((draw_steps_to_event, (context, variant, settings,
                                            f"fig3-steps-to-event{suffix}")))
+        first_step = 0
+        for phase in settings.get("phases") or []:
+            jobs.append((draw_steps_to_event,
+                         (context, variant, settings,
+                          f"fig3-steps-to-event{suffix}-phase-{file_safe(phase['name'])}",
+                          {**phase, "first_step": first_step})))
+            first_step += phase["steps"]
         jobs.append((option_use.draw_figure, (run_dir, context, variant, f"fig4-option-use{suffix}")))
     draw_all(jobs)
 

@@ -7,7 +7,7 @@ if(NOT IMRL_SYSTEM_PYTHON)
                   "and python3-numpy)")
 endif()
 
-foreach(group IN ITEMS statistics metrics outputs option_use errors host)
+foreach(group IN ITEMS statistics metrics outputs option_use errors phases host)
   add_test(NAME compare.${group}
            COMMAND ${IMRL_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/compare_test.py
                    ${PROJECT_SOURCE_DIR}/host/python/imrl_compare.py $<TARGET_FILE:imrl> ${group}_test)

@@ -598,6 +598,68 @@ class errors_test(unittest.TestCase):
         self.assert_fails_with([path, "variant base, event bell"])
 
 
+class phases_test(unittest.TestCase):
+    """A development in phases, run by the host: play, then a bell task, against a variant that
+    meets the bell task from scratch."""
+
+    @classmethod
+    def setUpClass(cls):
+        cls.temporary = tempfile.TemporaryDirectory()
+        cls.run_dir = os.path.join(cls.temporary.name, "run")
+        ran = subprocess.run([HOST, "run", os.path.join(DATA, "play-then-bell.json"), "--no-plot",
+                              "--out", cls.run_dir], capture_output=True, text=True, check=False)
+        assert ran.returncode == 0, ran.stdout + ran.stderr
+        cls.summary = read_json(os.path.join(cls.run_dir, "summary.json"))
+
+    @classmethod
+    def tearDownClass(cls):
+        cls.temporary.cleanup()
+
+    def compare(self, *arguments):
+        result = run_compare(self.run_dir, *arguments)
+        self.assertEqual(result.returncode, 0, result.stderr)
+        return read_json(os.path.join(self.run_dir, "comparison.json"))
+
+    def test_each_phase_has_its_groups_in_the_manifests_order_over_the_variants_that_have_it(self):
+        report = self.compare()
+        ids = [group["id"] for group in report["groups"]]
+        self.assertEqual([key for key in ids if key.startswith("phase-bell")],
+                         ["phase-bell-acquisition-step", "phase-bell-first-reward", "phase-bell-late-reward"])
+        self.assertLess(ids.index("phase-play-acquisition-step"), ids.index("phase-bell-acquisition-step"))
+        self.assertEqual(group_of(report, "phase-play-acquisition-step")["baseline"], "base")
+        bell = group_of(report, "phase-bell-first-reward")
+        self.assertEqual(bell["baseline"], "base")
+        self.assertEqual(sorted(bell["metrics"][0]["variants"]), ["base", "scratch"])
+        self.assertEqual(sorted(metric_of(report, "phase-play-acquisition-step", "bell")["variants"]), ["base"])
+
+    def test_the_phase_metrics_are_summary_jsons_per_seed_values(self):
+        report = self.compare()
+        for variant in ("base", "scratch"):
+            extrinsic = self.summary["variants"][variant]["phases"]["bell"]["extrinsic"]
+            first = metric_of(report, "phase-bell-first-reward", "first-reward")["variants"][variant]
+            self.assertEqual(first["values"], [1000.0 if step is None else float(step)
+                                               for step in extrinsic["first_reward_step"]["per_seed"]])
+            self.assertEqual(first["censored"], extrinsic["first_reward_step"]["per_seed"].count(None))
+            late = metric_of(report, "phase-bell-late-reward", "late-reward")["variants"][variant]
+            self.assertEqual(late["values"], extrinsic["late_reward_per_1000_steps"]["per_seed"])
+            acquired = metric_of(report, "phase-bell-acquisition-step", "bell")["variants"][variant]
+            per_seed = self.summary["variants"][variant]["phases"]["bell"]["events"]["bell"]["acquisition_step"]["per_seed"]
+            self.assertEqual(acquired["values"], [1000.0 if step is None else float(step) for step in per_seed])
+        scratch = metric_of(report, "phase-bell-first-reward", "first-reward")["variants"]["scratch"]
+        base = metric_of(report, "phase-bell-first-reward", "first-reward")["variants"]["base"]
+        pairs = [(x, y) for x in scratch["values"] for y in base["values"]]
+        self.assertAlmostEqual(scratch["p_beats_baseline"],
+                               sum((x < y) + 0.5 * (x == y) for x, y in pairs) / len(pairs), places=12)
+
+    def test_a_phase_the_baseline_lacks_is_measured_against_the_first_variant_that_has_it(self):
+        report = self.compare("--baseline", "scratch")
+        self.assertEqual(report["baseline"], "scratch")
+        self.assertEqual(group_of(report, "phase-bell-late-reward")["baseline"], "scratch")
+        self.assertEqual(group_of(report, "phase-play-acquisition-step")["baseline"], "base")
+        with open(os.path.join(self.run_dir, "comparison.md"), encoding="utf-8") as stream:
+            self.assertIn("## Phase play: acquisition step", stream.read())
+
+
 class host_test(unittest.TestCase):
     def setUp(self):
         self.temporary = tempfile.TemporaryDirectory()
