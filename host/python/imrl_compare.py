@@ -410,7 +410,11 @@ def phase_groups(summary, summary_path, seeds, baseline, manifest):
             first_censored[variant] = sum(step is None for step in per_seed)
             late[variant] = [(str(seed), float(rate)) for seed, rate in zip(variant_seeds, rates)]
         common = {"variants": list(having), "baseline": against}
-        groups.append(dataclasses.replace(acquisition, **common))
+        evaluated = any(object_at(entry, "final").get("evaluations_per_seed")
+                        for variant in having for entry in view["variants"][variant]["events"].values()
+                        if isinstance(entry, dict))
+        if evaluated:  # a phase without evaluations has nothing to acquire
+            groups.append(dataclasses.replace(acquisition, **common))
         if any(first_censored[variant] < len(having[variant]) for variant in having):
             groups.append(metric_group(
                 f"phase-{plot.file_safe(name)}-first-reward", f"Phase {name}: first extrinsic reward",

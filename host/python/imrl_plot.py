@@ -537,7 +537,8 @@ def plot_run(run_dir, out_dir, bin_width):
         jobs.append((draw_steps_to_event, (context, variant, settings,
                                            f"fig3-steps-to-event{suffix}")))
         first_step = 0
-        for phase in settings.get("phases") or []:
+        phases = settings.get("phases") or []
+        for phase in phases if len(phases) > 1 else []:  # one phase is the whole run's figure
             jobs.append((draw_steps_to_event,
                          (context, variant, settings,
                           f"fig3-steps-to-event{suffix}-phase-{file_safe(phase['name'])}",
