@@ -15,7 +15,10 @@ set(comparison_variants_playroom intrinsic extrinsic-only extrinsic-only-q-lambd
 # The feature-space comparisons: the variants their checks read, and the baseline.
 set(comparison_variants_noisy-tv-features none forward-model rnd learning-progress)
 set(comparison_variants_explore-features extrinsic-only forward-model learning-progress)
-foreach(name noisy-tv playroom noisy-tv-features explore-features)
+# Tasks after play (docs/reproduction.md): every variant.
+set(comparison_variants_transfer "")
+set(comparison_variants_transfer-playroom "")
+foreach(name noisy-tv playroom noisy-tv-features explore-features transfer transfer-playroom)
   add_test(NAME reproduction.${name}
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/run_comparison.sh $<TARGET_FILE:imrl> ${IMRL_SYSTEM_PYTHON}
                    ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/${name} ${name} ${comparison_variants_${name}})

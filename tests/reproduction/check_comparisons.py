@@ -1,9 +1,10 @@
 #!/usr/bin/env python3
 """Checks the comparison of a run directory of manifests/noisy-tv.json, manifests/playroom.json,
 manifests/noisy-tv-features.json or manifests/explore-features.json against the results
-docs/comparisons.md reports.
+docs/comparisons.md reports, and of manifests/transfer.json or manifests/transfer-playroom.json
+against those docs/reproduction.md reports.
 
-Usage: check_comparisons.py noisy-tv|playroom|noisy-tv-features|explore-features RUN_DIR
+Usage: check_comparisons.py noisy-tv|playroom|noisy-tv-features|explore-features|transfer|transfer-playroom RUN_DIR
 
 Reads RUN_DIR/comparison.json (written by `imrl compare`), prints one line per claim (PASS/FAIL
 with the measured interquartile mean and its 95% bootstrap interval over seeds) and exits 1 if
@@ -24,6 +25,14 @@ any claim fails. The claims:
                its whole interval);
             8. forward-model error and learning progress delay it: their intervals lie above the
                extrinsic-only agent's.
+  transfer  9. after play the bell task is acquired sooner than by the same agent from scratch,
+               intervals apart;
+           10. so is the light_off task;
+           11. after play the door_close task earns less reward late in the phase than from
+               scratch, intervals apart;
+  transfer-playroom
+           12. the agent from scratch earns its first monkey reward sooner (IQM) than after play,
+               and sooner than from scratch without optimistic initial values.
 """
 import json
 import sys
@@ -94,9 +103,34 @@ def explore_features_claims(report):
     return claims
 
 
+def transfer_claims(report):
+    claims = []
+    for task in ("bell", "light_off"):
+        played, scratch = (entry(report, f"phase-{task}-acquisition-step", task, f"{task}-{start}")
+                           for start in ("after-play", "from-scratch"))
+        claims.append((f"after play the {task} task is acquired sooner than from scratch, intervals apart",
+                       played["ci"][1] < scratch["ci"][0],
+                       f"after play {describe(played)}; from scratch {describe(scratch)}"))
+    played, scratch = (entry(report, "phase-door_close-late-reward", "late-reward", f"door_close-{start}")
+                       for start in ("after-play", "from-scratch"))
+    claims.append(("after play the door_close task earns less late reward than from scratch, intervals apart",
+                   played["ci"][1] < scratch["ci"][0],
+                   f"after play {describe(played)}; from scratch {describe(scratch)}"))
+    return claims
+
+
+def transfer_playroom_claims(report):
+    first = lambda variant: entry(report, "phase-monkey-first-reward", "first-reward", variant)  # noqa: E731
+    scratch = first("monkey-from-scratch")
+    return [(f"from scratch the first monkey reward comes sooner than {other.removeprefix('monkey-')}",
+             scratch["iqm"] < first(other)["iqm"], f"from scratch {describe(scratch)}; {other} {describe(first(other))}")
+            for other in ("monkey-after-play", "monkey-from-scratch-no-optimism")]
+
+
 def main(argv):
     checks = {"noisy-tv": noisy_tv_claims, "playroom": playroom_claims,
-              "noisy-tv-features": noisy_tv_features_claims, "explore-features": explore_features_claims}
+              "noisy-tv-features": noisy_tv_features_claims, "explore-features": explore_features_claims,
+              "transfer": transfer_claims, "transfer-playroom": transfer_playroom_claims}
     if len(argv) != 3 or argv[1] not in checks:
         print(__doc__.strip().splitlines()[3], file=sys.stderr)
         return 2
