@@ -56,6 +56,19 @@ TEST_F(e2e, TwoPhasesThatChangeNothingAreOnePhaseOfTheirSummedSteps) {
   const auto two =
       host("run " + data("playworld-two-phases.json") + " --no-plot --jobs 2 --out '" + out("two").string() + "'");
   ASSERT_EQ(two.status, 0) << two.output;
+  // Each run in a process of its own, its result through the run store: the same files.
+  const auto isolated = host("run " + data("playworld-two-phases.json") + " --no-plot --isolate --jobs 1 --out '" +
+                             out("isolated").string() + "'");
+  ASSERT_EQ(isolated.status, 0) << isolated.output;
+  for (const char* file : {"episodes.csv", "intrinsic.csv", "evaluation.csv", "learner.csv", "summary.json"})
+    EXPECT_EQ(read(out("isolated") / file), read(out("two") / file)) << file;
+  // A sweep resumed after losing a run runs it again, and gives the same files.
+  ASSERT_TRUE(fs::remove(out("isolated") / ".imrl" / "runs" / "base" / "1.run"));
+  const auto resumed = host("run " + data("playworld-two-phases.json") + " --no-plot --resume --out '" +
+                            out("isolated").string() + "'");
+  ASSERT_EQ(resumed.status, 0) << resumed.output;
+  for (const char* file : {"episodes.csv", "intrinsic.csv", "evaluation.csv", "learner.csv", "summary.json"})
+    EXPECT_EQ(read(out("isolated") / file), read(out("two") / file)) << file << " after --resume";
   // The learner, the world mid-episode and the kept signal go on across the boundary bit for bit.
   for (const char* file : {"episodes.csv", "intrinsic.csv", "evaluation.csv", "learner.csv", "learner_options.csv"})
     EXPECT_EQ(without_phase(out("two") / file), without_phase(out("one") / file)) << file;
