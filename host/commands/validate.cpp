@@ -2,6 +2,10 @@
 #include "host.hpp"
 
 #include <fmt/format.h>
+#include <fmt/ranges.h>
+
+#include <string>
+#include <vector>
 
 namespace imrl::host {
 
@@ -23,11 +27,26 @@ command_action add_validate_command(CLI::App& app) {
                  m.seeds.size(), runs, m.output.string());
     }
     for (const auto& v : m.variants) {
-      fmt::print("  {}: {}", v.variant, v.environment.plugin);
-      if (v.representation) fmt::print(" + {}", v.representation->plugin);
-      fmt::print(" + {}", v.learner.plugin);
-      for (const auto& s : v.motivation) fmt::print(" + {} x {}", s.plugin, s.weight);
-      fmt::print(", {} steps\n", v.steps);
+      // With phases the world and the signals are each phase's, listed below.
+      std::vector<std::string> parts;
+      if (v.phases.empty()) parts.push_back(v.environment.plugin);
+      if (v.representation) parts.push_back(v.representation->plugin);
+      parts.push_back(v.learner.plugin);
+      if (v.phases.empty())
+        for (const auto& s : v.motivation) parts.push_back(fmt::format("{} x {}", s.plugin, s.weight));
+      fmt::print("  {}: {}, {} steps\n", v.variant, fmt::join(parts, " + "), v.steps);
+      // A development: what each phase gives the learner it carries over.
+      for (const auto& phase : v.phases) {
+        fmt::print("    phase {}: {}", phase.name, phase.environment.plugin);
+        for (const auto& s : phase.motivation) fmt::print(" + {} x {}", s.plugin, s.weight);
+        if (phase.keep_motivation) fmt::print(" (signals kept)");
+        if (phase.task) {
+          std::vector<std::string> rewarded;
+          for (const auto& reward : phase.task->reward_events) rewarded.push_back(reward.first);
+          fmt::print(", task {}", fmt::join(rewarded, "+"));
+        }
+        fmt::print(", {} steps\n", phase.steps);
+      }
     }
     return exit_ok;
   };
