@@ -229,14 +229,22 @@ def choose_baseline(requested, manifest, variants, manifest_path):
     return "base" if "base" in variants else next(iter(variants))
 
 
-def acquisition_group(summary, summary_path, seeds, steps, events):
+def acquisition_group(summary, summary_path, seeds, steps, events, phase=None):
+    """The acquisition step of each event per seed, from summary.json: over the whole run, or with
+    `phase` over that phase's evaluations alone, counted from its first step. `steps` gives each
+    variant's length (of the run, or of the phase), the value of a seed that never acquires."""
     window = object_at(summary, "acquisition").get("window", "?")
     needed = object_at(summary, "acquisition").get("needed", "?")
+
+    def events_of(variant):
+        entry = summary["variants"][variant]
+        return object_at(entry, "events") if phase is None else object_at(object_at(object_at(entry, "phases"), phase),
+                                                                           "events")
     metrics = []
     for event in events:
         values, censored = {}, {}
         for variant, variant_seeds in seeds.items():
-            entry = object_at(object_at(summary["variants"][variant], "events"), event)
+            entry = object_at(events_of(variant), event)
             if not entry:
                 continue
             per_seed = object_at(entry, "acquisition_step").get("per_seed")
@@ -248,14 +256,18 @@ def acquisition_group(summary, summary_path, seeds, steps, events):
             censored[variant] = sum(step is None for step in per_seed)
         if values:
             metrics.append(metric(event, plot.event_label(event), values, censored))
+    span = "run" if phase is None else "phase"
     lengths = sorted(set(steps.values()))
-    length = f"{lengths[0]:,} steps" if len(lengths) == 1 else "its variant's number of steps"
-    line = (lengths[0], "run length (never acquired)") if len(lengths) == 1 else None
+    length = f"{lengths[0]:,} steps" if len(lengths) == 1 else f"its variant's number of steps in the {span}"
+    line = (lengths[0], f"{span} length (never acquired)") if len(lengths) == 1 else None
+    scope = "" if phase is None else (f"Over the evaluations of phase {phase} alone, counted from the "
+                                      f"phase's first step. ")
     return metric_group(
-        "acquisition-step", "Acquisition step", "training steps", "lower",
-        f"The acquisition step of an event is the first evaluation from which the event is "
+        "acquisition-step" if phase is None else f"phase-{plot.file_safe(phase)}-acquisition-step",
+        "Acquisition step" if phase is None else f"Phase {phase}: acquisition step", "training steps", "lower",
+        f"{scope}The acquisition step of an event is the first evaluation from which the event is "
         f"achieved in at least {needed} of {window} evaluations (summary.json). A seed that never "
-        f"acquires it counts as the run length ({length}); the column \"never\" counts those "
+        f"acquires it counts as the {span} length ({length}); the column \"never\" counts those "
         f"seeds, whose true value is larger. Lower is better.",
         0, "never", metrics, line)
 
@@ -386,16 +398,18 @@ def phase_groups(summary, summary_path, seeds, baseline, manifest):
         having = {variant: variant_seeds for variant, variant_seeds in seeds.items()
                   if isinstance(phases_of[variant].get(name), dict)}
         phase = {variant: phases_of[variant][name] for variant in having}
-        steps = {variant: positive_int(phase[variant].get("steps")) or 1 for variant in having}
-        against = baseline if baseline in having else next(iter(having))
-        view = {"acquisition": summary.get("acquisition"),
-                "variants": {variant: {"events": object_at(phase[variant], "events")} for variant in having}}
-        events = plot.ordered_unique([event for variant in having for event in view["variants"][variant]["events"]])
-        acquisition = acquisition_group(view, summary_path, having, steps, events)
-        acquisition.key = f"phase-{plot.file_safe(name)}-acquisition-step"
-        acquisition.title = f"Phase {name}: acquisition step"
-        acquisition.definition = (f"Counted from the phase's first step, over the evaluations of phase {name} "
-                                  f"alone. {acquisition.definition}").replace("the run length", "the phase's length")
+        steps = {variant: positive_int(phase[variant].get("steps")) for variant in having}
+        if None in steps.values():
+            raise plot.input_error(f"{summary_path}: phase {name} has no positive \"steps\"")
+        common = {"variants": list(having), "baseline": baseline if baseline in having else next(iter(having))}
+        events = {variant: object_at(phase[variant], "events") for variant in having}
+        if any(object_at(entry, "final").get("evaluations_per_seed")
+               for entries in events.values() for entry in entries.values() if isinstance(entry, dict)):
+            # (A phase without evaluations has nothing to acquire.)
+            acquisition = acquisition_group(summary, summary_path, having, steps,
+                                            plot.ordered_unique([e for entries in events.values() for e in entries]),
+                                            phase=name)
+            groups.append(dataclasses.replace(acquisition, **common))
         first, first_censored, late = {}, {}, {}
         for variant, variant_seeds in having.items():
             extrinsic = object_at(phase[variant], "extrinsic")
@@ -409,12 +423,6 @@ def phase_groups(summary, summary_path, seeds, baseline, manifest):
                               for seed, step in zip(variant_seeds, per_seed)]
             first_censored[variant] = sum(step is None for step in per_seed)
             late[variant] = [(str(seed), float(rate)) for seed, rate in zip(variant_seeds, rates)]
-        common = {"variants": list(having), "baseline": against}
-        evaluated = any(object_at(entry, "final").get("evaluations_per_seed")
-                        for variant in having for entry in view["variants"][variant]["events"].values()
-                        if isinstance(entry, dict))
-        if evaluated:  # a phase without evaluations has nothing to acquire
-            groups.append(dataclasses.replace(acquisition, **common))
         if any(first_censored[variant] < len(having[variant]) for variant in having):
             groups.append(metric_group(
                 f"phase-{plot.file_safe(name)}-first-reward", f"Phase {name}: first extrinsic reward",

@@ -480,27 +480,6 @@ experiment resolve_experiment(const json& doc, std::string variant, const manife
   return e;
 }
 
-/// What differs between the specs of two worlds, "" when nothing does.
-std::string spec_difference(const environment_spec& first, const environment_spec& other) {
-  const auto names = [](const std::vector<std::string>& list) {
-    return list.empty() ? std::string("none") : fmt::format("{}", fmt::join(list, ", "));
-  };
-  const auto features = [&](const environment_spec& spec) {
-    std::vector<std::string> out;
-    for (const feature_spec& f : spec.features) out.push_back(fmt::format("{} in [{}, {}]", f.name, f.low, f.high));
-    return names(out);
-  };
-  if (other.state_count != first.state_count)
-    return fmt::format("{} states, not {}", other.state_count, first.state_count);
-  if (other.action_count != first.action_count || other.action_names != first.action_names)
-    return fmt::format("actions {}, not {}", names(other.action_names), names(first.action_names));
-  if (features(other) != features(first)) return fmt::format("features {}, not {}", features(other), features(first));
-  if (other.events != first.events) return fmt::format("events {}, not {}", names(other.events), names(first.events));
-  if (other.sparse_features != first.sparse_features)
-    return fmt::format("{} sparse features, not {}", other.sparse_features, first.sparse_features);
-  return "";
-}
-
 /// Each pointer that the merge patch `patch` sets (its leaves) paired with where the manifest holds
 /// that value, `at` and the same path below it.
 void patch_sources(const json& patch, const json_pointer& in_patch, const json_pointer& at,
@@ -587,9 +566,9 @@ void resolve_phases(const json& doc, experiment& e, const manifest_checker& chec
         first_spec = spec;
       } else if (const std::string differs = spec_difference(*first_spec, spec); !differs.empty()) {
         check.fail("manifest.phase", p.contains("environment") ? at / "environment" : at,
-                         fmt::format("the world of phase '{}' is not the world of phase '{}': {} has {}. The learner "
-                                     "carries over from phase to phase, so every phase's world must have one spec",
-                                     name, names.front(), resolved.environment.plugin, differs));
+                   fmt::format("the world of phase '{}' is not the world of phase '{}': {} has {}. The learner "
+                               "carries over from phase to phase, so every phase's world must have one spec",
+                               name, names.front(), resolved.environment.plugin, differs));
       }
       e.phases.push_back({name, steps, resolved.environment,
                           keep && !e.phases.empty() ? e.phases.back().motivation : resolved.motivation, keep,
@@ -933,6 +912,26 @@ std::string resolve_baseline(const json& doc, const std::vector<std::string>& na
 }
 
 } // namespace
+
+std::string spec_difference(const environment_spec& first, const environment_spec& other) {
+  const auto names = [](const std::vector<std::string>& list) {
+    return list.empty() ? std::string("none") : fmt::format("{}", fmt::join(list, ", "));
+  };
+  const auto features = [&](const environment_spec& spec) {
+    std::vector<std::string> out;
+    for (const feature_spec& f : spec.features) out.push_back(fmt::format("{} in [{}, {}]", f.name, f.low, f.high));
+    return names(out);
+  };
+  if (other.state_count != first.state_count)
+    return fmt::format("{} states, not {}", other.state_count, first.state_count);
+  if (other.action_count != first.action_count || other.action_names != first.action_names)
+    return fmt::format("actions {}, not {}", names(other.action_names), names(first.action_names));
+  if (features(other) != features(first)) return fmt::format("features {}, not {}", features(other), features(first));
+  if (other.events != first.events) return fmt::format("events {}, not {}", names(other.events), names(first.events));
+  if (other.sparse_features != first.sparse_features)
+    return fmt::format("{} sparse features, not {}", other.sparse_features, first.sparse_features);
+  return "";
+}
 
 std::optional<std::string> representation_reads_problem(std::string_view layer, std::uint32_t reads,
                                                         std::string_view world, std::uint32_t world_yields) {

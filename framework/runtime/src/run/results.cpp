@@ -145,6 +145,15 @@ double quantile(std::vector<double> values, double q) {
 
 namespace {
 
+/// `per_seed` (each seed's value as summary.json gives it) with the median and quartiles over
+/// seeds of `values`, where +inf stands for a seed without one (null when a quantile lands on it).
+nlohmann::json over_seeds(nlohmann::json per_seed, const std::vector<double>& values) {
+  return {{"per_seed", std::move(per_seed)},
+          {"median", finite_or_null(quantile(values, 0.5))},
+          {"q1", finite_or_null(quantile(values, 0.25))},
+          {"q3", finite_or_null(quantile(values, 0.75))}};
+}
+
 /// Per event, over the runs' evaluations after `first_step` steps and at most `last_step`: the
 /// acquisition step (counted from first_step) and the final evaluations' achievement.
 nlohmann::json event_summary(const std::vector<const run_result*>& runs, std::int64_t first_step,
@@ -177,13 +186,10 @@ nlohmann::json event_summary(const std::vector<const run_result*>& runs, std::in
     }
     const auto acquired = static_cast<std::size_t>(
         std::count_if(acquisitions.begin(), acquisitions.end(), [](double a) { return std::isfinite(a); }));
+    nlohmann::json acquisition = over_seeds(std::move(per_seed), acquisitions);
+    acquisition["acquired"] = acquired;
     events[runs.front()->event_names[e]] = {
-        {"acquisition_step",
-         {{"per_seed", per_seed},
-          {"acquired", acquired},
-          {"median", finite_or_null(quantile(acquisitions, 0.5))},
-          {"q1", finite_or_null(quantile(acquisitions, 0.25))},
-          {"q3", finite_or_null(quantile(acquisitions, 0.75))}}},
+        {"acquisition_step", std::move(acquisition)},
         {"final",
          {{"evaluations_per_seed", std::min(final_window, final_total / std::max<std::size_t>(runs.size(), 1))},
           {"achievement_rate", final_total ? finite_or_null(static_cast<double>(final_hits) / static_cast<double>(final_total))
@@ -197,33 +203,26 @@ nlohmann::json event_summary(const std::vector<const run_result*>& runs, std::in
 /// the first reward (null for a seed that never earned one), and the reward per 1,000 steps over
 /// the phase's last tenth.
 nlohmann::json reward_summary(const std::vector<const run_result*>& runs, std::size_t k) {
-  nlohmann::json first = nlohmann::json::array();
-  nlohmann::json late = nlohmann::json::array();
+  nlohmann::json first = nlohmann::json::array(); // integer steps, null for a seed never rewarded
   std::vector<double> firsts, lates;
+  std::size_t rewarded = 0;
   for (const run_result* r : runs) {
     const phase_reward& earned = r->phase_rewards.at(k);
-    const bool rewarded = earned.first_reward_step >= 0;
-    first.push_back(rewarded ? nlohmann::json(earned.first_reward_step) : nlohmann::json(nullptr));
-    firsts.push_back(rewarded ? static_cast<double>(earned.first_reward_step)
-                              : std::numeric_limits<double>::infinity());
-    const double per_1000 =
-        earned.late_steps > 0 ? 1000.0 * earned.late_reward / static_cast<double>(earned.late_steps) : 0.0;
-    late.push_back(per_1000);
-    lates.push_back(per_1000);
+    if (earned.first_reward_step >= 0) {
+      ++rewarded;
+      first.push_back(earned.first_reward_step);
+      firsts.push_back(static_cast<double>(earned.first_reward_step));
+    } else {
+      first.push_back(nullptr);
+      firsts.push_back(std::numeric_limits<double>::infinity());
+    }
+    lates.push_back(earned.late_steps > 0
+                        ? 1000.0 * earned.late_reward / static_cast<double>(earned.late_steps)
+                        : 0.0);
   }
-  const auto rewarded = static_cast<std::size_t>(
-      std::count_if(firsts.begin(), firsts.end(), [](double x) { return std::isfinite(x); }));
-  return {{"first_reward_step",
-           {{"per_seed", first},
-            {"rewarded", rewarded},
-            {"median", finite_or_null(quantile(firsts, 0.5))},
-            {"q1", finite_or_null(quantile(firsts, 0.25))},
-            {"q3", finite_or_null(quantile(firsts, 0.75))}}},
-          {"late_reward_per_1000_steps",
-           {{"per_seed", late},
-            {"median", finite_or_null(quantile(lates, 0.5))},
-            {"q1", finite_or_null(quantile(lates, 0.25))},
-            {"q3", finite_or_null(quantile(lates, 0.75))}}}};
+  nlohmann::json first_reward = over_seeds(std::move(first), firsts);
+  first_reward["rewarded"] = rewarded;
+  return {{"first_reward_step", std::move(first_reward)}, {"late_reward_per_1000_steps", over_seeds(lates, lates)}};
 }
 
 } // namespace

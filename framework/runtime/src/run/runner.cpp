@@ -105,17 +105,13 @@ void run_components::replace_world(const phase_settings& phase) {
   env = make_world(phase);
   const environment_spec& spec = guarded(phase.environment.plugin, "spec", -1,
                                          [&]() -> const environment_spec& { return env->spec(); });
-  const environment_spec& first = first_world_->spec();
   // The manifest checked this already, with instances of its own; a world whose spec depends on
   // more than its parameters is refused here.
-  const bool same = spec.state_count == first.state_count && spec.action_count == first.action_count &&
-                    spec.events == first.events && spec.features.size() == first.features.size() &&
-                    spec.sparse_features == first.sparse_features;
-  if (!same)
+  if (const std::string differs = spec_difference(first_world_->spec(), spec); !differs.empty())
     throw plugin_error(phase.environment.plugin, "spec",
-                       fmt::format("in phase '{}' the world's spec is not the first phase's, which the learner was "
-                                   "made for",
-                                   phase.name));
+                       fmt::format("in phase '{}' the world is not the first phase's, which the learner was made "
+                                   "for: it has {}",
+                                   phase.name, differs));
 }
 
 run_components::run_components(const experiment& exp, const phase_settings& first, std::uint64_t seed) {

@@ -175,6 +175,12 @@ struct manifest {
                                                                       std::string_view world,
                                                                       std::uint32_t world_yields);
 
+/// What `other`'s spec has that `first`'s has not, the first difference of states, actions,
+/// features, events and sparse features ("728 states, not 608"); "" when the specs are the same.
+/// The learner of a development is made for its first phase's world, so every later phase's world
+/// must have none ("manifest.phase").
+[[nodiscard]] std::string spec_difference(const environment_spec& first, const environment_spec& other);
+
 /// The closest of `candidates` to `word` (the first of equally close ones) when it is at most
 /// max(1, size of word / 3) edits away. An edit inserts, deletes or replaces a character or swaps
 /// two adjacent ones (optimal string alignment: a swap is the commonest slip, "alpah").
