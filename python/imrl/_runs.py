@@ -77,7 +77,10 @@ class Run:
 
     def _table(self, name):
         dtypes = dict(_columns[name])
-        file = self.path / f"{name}.csv"
+        # intrinsic.csv.gz is gzip, which pandas unpacks by its name; run directories written
+        # before it hold intrinsic.csv.
+        candidates = [self.path / f"{name}.csv.gz", self.path / f"{name}.csv"]
+        file = next((candidate for candidate in candidates if candidate.exists()), candidates[-1])
         if not file.exists():
             return pd.DataFrame({c: pd.Series(dtype=t) for c, t in dtypes.items()})
         # Reasons are free text: read as text, an empty one as "", not NaN.

@@ -24,7 +24,8 @@ FAULTY_WORLD = None  # the robustness tests' world plugin, whose steps can be ma
 SHORT = ["--set", "/steps=1500", "--set", "/evaluation/every=100", "--seeds", "3"]
 RUNS = 24
 # The files that must be the same byte for byte, whoever wrote them.
-SAME_FILES = ("manifest.resolved.json", "episodes.csv", "intrinsic.csv", "evaluation.csv", "summary.json")
+SAME_FILES = ("manifest.resolved.json", "episodes.csv", "intrinsic.csv.gz", "intrinsic_bins.json", "evaluation.csv",
+              "summary.json")
 
 
 def imrl(*args, env=None):

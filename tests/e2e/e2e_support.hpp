@@ -12,6 +12,7 @@
 
 #include <sys/wait.h>
 #include <unistd.h>
+#include <zlib.h>
 
 namespace imrl::e2e_support {
 
@@ -33,7 +34,18 @@ inline command_result host(const std::string& args) {
   return {WIFEXITED(raw) ? WEXITSTATUS(raw) : -1, out};
 }
 
+/// The file at `p` whole; a gzip file (a name ending in .gz, such as intrinsic.csv.gz) unpacked.
 inline std::string read(const fs::path& p) {
+  if (p.extension() == ".gz") {
+    gzFile in = gzopen(p.c_str(), "rb");
+    if (in == nullptr) return {};
+    std::string text;
+    std::array<char, 1 << 16> buf{};
+    for (int n; (n = gzread(in, buf.data(), static_cast<unsigned>(buf.size()))) > 0;)
+      text.append(buf.data(), static_cast<std::size_t>(n));
+    gzclose(in);
+    return text;
+  }
   std::ifstream in(p, std::ios::binary);
   return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
 }

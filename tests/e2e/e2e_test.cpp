@@ -20,8 +20,8 @@ using namespace imrl::e2e_support;
 
 // Everything but provenance.json (timestamps) and runs.csv (wall times), which must not depend on
 // the number of threads or on the run; manifest.resolved.json also records the run directory.
-const std::array<const char*, 5> deterministic_files{"episodes.csv", "intrinsic.csv", "evaluation.csv", "summary.json",
-                                                     "learner.csv"};
+const std::array<const char*, 6> deterministic_files{"episodes.csv", "intrinsic.csv.gz", "intrinsic_bins.json",
+                                                     "evaluation.csv", "summary.json",     "learner.csv"};
 
 nlohmann::json resolved_without_output(const fs::path& dir) {
   auto j = nlohmann::json::parse(read(dir / "manifest.resolved.json"));
@@ -44,7 +44,7 @@ TEST_F(e2e, RunWritesEveryFileWithTheContractColumns) {
     return line;
   };
   EXPECT_EQ(first_line("evaluation.csv"), "variant,seed,step,event,steps,achieved,phase");
-  EXPECT_EQ(first_line("intrinsic.csv"), "variant,seed,step,event,reward,raw_0,phase");
+  EXPECT_EQ(first_line("intrinsic.csv.gz"), "variant,seed,step,event,reward,raw_0,phase");
   EXPECT_EQ(first_line("episodes.csv"), "variant,seed,episode,start_step,steps,return_ext,return_int,phase");
   EXPECT_EQ(first_line("runs.csv"), "variant,seed,status,reason,seconds");
 

@@ -60,17 +60,17 @@ TEST_F(e2e, TwoPhasesThatChangeNothingAreOnePhaseOfTheirSummedSteps) {
   const auto isolated = host("run " + data("playworld-two-phases.json") + " --no-plot --isolate --jobs 1 --out '" +
                              out("isolated").string() + "'");
   ASSERT_EQ(isolated.status, 0) << isolated.output;
-  for (const char* file : {"episodes.csv", "intrinsic.csv", "evaluation.csv", "learner.csv", "summary.json"})
+  for (const char* file : {"episodes.csv", "intrinsic.csv.gz", "evaluation.csv", "learner.csv", "summary.json"})
     EXPECT_EQ(read(out("isolated") / file), read(out("two") / file)) << file;
   // A sweep resumed after losing a run runs it again, and gives the same files.
   ASSERT_TRUE(fs::remove(out("isolated") / ".imrl" / "runs" / "base" / "1.run"));
   const auto resumed = host("run " + data("playworld-two-phases.json") + " --no-plot --resume --out '" +
                             out("isolated").string() + "'");
   ASSERT_EQ(resumed.status, 0) << resumed.output;
-  for (const char* file : {"episodes.csv", "intrinsic.csv", "evaluation.csv", "learner.csv", "summary.json"})
+  for (const char* file : {"episodes.csv", "intrinsic.csv.gz", "evaluation.csv", "learner.csv", "summary.json"})
     EXPECT_EQ(read(out("isolated") / file), read(out("two") / file)) << file << " after --resume";
   // The learner, the world mid-episode and the kept signal go on across the boundary bit for bit.
-  for (const char* file : {"episodes.csv", "intrinsic.csv", "evaluation.csv", "learner.csv", "learner_options.csv"})
+  for (const char* file : {"episodes.csv", "intrinsic.csv.gz", "evaluation.csv", "learner.csv", "learner_options.csv"})
     EXPECT_EQ(without_phase(out("two") / file), without_phase(out("one") / file)) << file;
   EXPECT_EQ(column(out("one") / "evaluation.csv", "phase"), std::vector<std::string>(2 * 12 * 5, "main"));
   std::map<std::string, int> phases;
@@ -116,7 +116,7 @@ TEST_F(e2e, ATaskPhaseAfterPlayHasItsOwnWorldSignalsEvaluationAndRows) {
   }
   EXPECT_TRUE(rewarded) << "no bell phase episode earned the task's reward";
   // The bell phase has no signals: its intrinsic rows carry reward 0 and no raw value.
-  for (const auto& row : csv_rows(out("p") / "intrinsic.csv")) {
+  for (const auto& row : csv_rows(out("p") / "intrinsic.csv.gz")) {
     if (row.back() != "bell") continue;
     EXPECT_EQ(row.at(4), "0");
     EXPECT_EQ(row.at(5), "");
@@ -135,10 +135,10 @@ TEST_F(e2e, ATaskPhaseAfterPlayHasItsOwnWorldSignalsEvaluationAndRows) {
   const auto summary = nlohmann::json::parse(read(out("p") / "summary.json"));
   const auto& bell = summary.at("variants").at("base").at("phases").at("bell");
   EXPECT_EQ(bell.at("first_step"), 1500);
-  // The task pays 1 per bell and nothing else, so its reward is told by intrinsic.csv's bell rows:
+  // The task pays 1 per bell and nothing else, so its reward is told by intrinsic.csv.gz's bell rows:
   // the first in the phase, and how many ring in its last tenth (steps 2401 to 2500).
   std::map<std::string, std::vector<long>> bells; // seed -> steps of its bells in the bell phase
-  for (const auto& row : csv_rows(out("p") / "intrinsic.csv"))
+  for (const auto& row : csv_rows(out("p") / "intrinsic.csv.gz"))
     if (row.back() == "bell" && row.at(3) == "bell") {
       bells[row.at(1)].push_back(std::stol(row.at(2)));
     }

@@ -19,7 +19,7 @@ library="$work/build/imrl_event_state_novelty.so"
 for variant in base event-state-novelty; do
   grep -q "^$variant,0,ok," "$work/run/runs.csv" || { echo "variant $variant did not run:"; cat "$work/run/runs.csv"; exit 1; }
 done
-# intrinsic.csv: variant,seed,step,event,reward; the first bell of the variant earns beta = 1 or more.
-awk -F, '$1 == "event-state-novelty" && $5 + 0 > 0 { found = 1 } END { exit !found }' "$work/run/intrinsic.csv" ||
+# intrinsic.csv.gz: variant,seed,step,event,reward; the first bell of the variant earns beta = 1 or more.
+gzip -dc "$work/run/intrinsic.csv.gz" | awk -F, '$1 == "event-state-novelty" && $5 + 0 > 0 { found = 1 } END { exit !found }' ||
   { echo "the example's signal gave no intrinsic reward"; exit 1; }
 echo "out-of-tree example: built, conformant, and run in a manifest against $prefix"

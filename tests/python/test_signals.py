@@ -34,7 +34,7 @@ def test_python_count_novelty_gives_the_intrinsic_rewards_of_the_cpp_plugin(in_t
                                                 **COUNT_PARAMS)]), out="py", plot=False, quiet=True, **options)
     assert cpp.ok and py.ok
     assert len(cpp.intrinsic) > 0
-    assert (in_tmp / "cpp" / "intrinsic.csv").read_bytes() == (in_tmp / "py" / "intrinsic.csv").read_bytes()
+    assert (in_tmp / "cpp" / "intrinsic.csv.gz").read_bytes() == (in_tmp / "py" / "intrinsic.csv.gz").read_bytes()
     assert (in_tmp / "cpp" / "episodes.csv").read_bytes() == (in_tmp / "py" / "episodes.csv").read_bytes()
 
 

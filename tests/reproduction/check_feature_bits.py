@@ -14,6 +14,7 @@ policy is exercised) twice, with --jobs 1 and --jobs 2, and checks that
 A change that moves any signal's numbers fails 2. If the change is meant to, for instance a
 corrected formula, write the digests this prints into DIGESTS and say why in the commit.
 """
+import gzip
 import hashlib
 import shutil
 import subprocess
@@ -22,7 +23,8 @@ from pathlib import Path
 
 # Everything but provenance.json (timestamps), runs.csv (wall times) and manifest.resolved.json
 # (which records the run directory).
-DETERMINISTIC = ("episodes.csv", "intrinsic.csv", "evaluation.csv", "occupancy.csv", "summary.json", "learner.csv")
+DETERMINISTIC = ("episodes.csv", "intrinsic.csv.gz", "intrinsic_bins.json", "evaluation.csv", "occupancy.csv",
+                 "summary.json", "learner.csv")
 SHORT = {"noisy-tv-features": ["--set", "/steps=3000", "--seeds", "2"],
          "explore-features": ["--set", "/steps=3000", "--set", "/evaluation/every=1000", "--seeds", "2"]}
 
@@ -35,8 +37,15 @@ def run(host, source, name, out, jobs):
         sys.exit(f"FAIL  {' '.join(command + SHORT[name])} exited with {done.returncode}:\n{done.stderr}")
 
 
+def content(path):
+    """The file's bytes; a gzip file's unpacked, so that its digest is that of its rows whatever
+    zlib's version packed them."""
+    data = path.read_bytes()
+    return gzip.decompress(data) if path.suffix == ".gz" else data
+
+
 def digests(directory):
-    return {name: hashlib.sha256((directory / name).read_bytes()).hexdigest()
+    return {name: hashlib.sha256(content(directory / name)).hexdigest()
             for name in DETERMINISTIC if (directory / name).exists()}
 
 

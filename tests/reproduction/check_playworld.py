@@ -15,6 +15,7 @@ The claims and their thresholds are those docs/reproduction.md discusses:
 and reports what happens to light_off and door_close.
 """
 import csv
+import gzip
 import json
 import statistics
 import sys
@@ -44,7 +45,7 @@ def main(argv):
                 evaluation[(int(row["seed"]), row["event"])].append(
                     (int(row["step"]), int(row["steps"]), row["achieved"] == "1"))
     intrinsic = defaultdict(list)  # seed -> [(step, reward)] for light_on
-    with open(run / "intrinsic.csv", newline="") as f:
+    with gzip.open(run / "intrinsic.csv.gz", "rt", newline="") as f:
         for row in csv.DictReader(f):
             if row["variant"] == VARIANT and row["event"] == "light_on":
                 intrinsic[int(row["seed"])].append((int(row["step"]), float(row["reward"])))

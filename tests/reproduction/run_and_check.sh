@@ -12,7 +12,8 @@ if [[ $mode == full ]]; then
 else
   "$host" run "$src/manifests/playworld.json" --out "$work" --set /steps=2000 --seeds 2
   missing=0
-  for f in manifest.resolved.json provenance.json episodes.csv intrinsic.csv evaluation.csv runs.csv summary.json \
+  for f in manifest.resolved.json provenance.json episodes.csv intrinsic.csv.gz intrinsic_bins.json evaluation.csv \
+           runs.csv summary.json \
            figures/fig2-intrinsic-first5000.png figures/fig2-intrinsic-first5000.svg figures/fig2-intrinsic.png \
            figures/fig2-intrinsic.svg figures/fig3-steps-to-event.png figures/fig3-steps-to-event.svg; do
     if [[ ! -s $work/$f ]]; then echo "missing or empty: $f"; missing=1; fi

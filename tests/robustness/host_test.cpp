@@ -202,7 +202,8 @@ protected:
     for (const auto& [file, bytes] : saved) EXPECT_EQ(after.at(file), bytes) << file << " was run again";
 
     EXPECT_EQ(files_below(dir), files_below(reference));
-    for (const char* file : {"manifest.resolved.json", "episodes.csv", "intrinsic.csv", "evaluation.csv", "summary.json"})
+    for (const char* file : {"manifest.resolved.json", "episodes.csv", "intrinsic.csv.gz", "intrinsic_bins.json", "evaluation.csv",
+                             "summary.json"})
       EXPECT_EQ(read_file(dir / file), read_file(reference / file)) << file << " differs from the uninterrupted run";
     EXPECT_EQ(without_seconds(read_file(dir / "runs.csv")), without_seconds(read_file(reference / "runs.csv")));
     // Each run's wall time is the one it took when it ran: for the runs saved before the

@@ -6,8 +6,11 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <atomic>
 #include <deque>
+#include <future>
 #include <map>
+#include <thread>
 
 namespace imrl::runtime {
 namespace {
@@ -142,16 +145,33 @@ bool is_learner_report_file(std::string_view name) {
 
 void write_learner_reports(const std::filesystem::path& dir, const manifest& m,
                            const std::vector<run_result>& results) {
-  // The parsed reports, and the rows of their scalars, stay in place while the tables point into
-  // them.
-  std::deque<json> reports;
+  // Parsing the reports is most of this function's time, and each run's parse on its own: the runs
+  // are parsed on every core, then their rows gathered in order. The parsed reports, and the rows of
+  // their scalars, stay in place while the tables point into them.
+  std::vector<std::vector<json>> parsed_reports(results.size());
+  std::atomic<std::size_t> next_run{0};
+  const auto parse_runs = [&] {
+    for (std::size_t i = next_run++; i < results.size(); i = next_run++) {
+      if (!results[i].ok) continue;
+      for (const learner_report& report : results[i].reports) parsed_reports[i].push_back(json::parse(report.json));
+    }
+  };
+  std::vector<std::future<void>> helpers;
+  for (unsigned k = 1; k < std::thread::hardware_concurrency(); ++k)
+    helpers.push_back(std::async(std::launch::async, parse_runs));
+  parse_runs();
+  for (std::future<void>& helper : helpers) helper.get();
+
+  std::deque<json> scalar_rows;
   std::optional<table_text> scalars;
   std::map<std::string, table_text> tables;
   const std::vector<phase_index> phases = phase_indices(m);
-  for (const run_result& r : results) {
+  for (std::size_t run = 0; run < results.size(); ++run) {
+    const run_result& r = results[run];
     if (!r.ok) continue;
-    for (const learner_report& report : r.reports) {
-      const json& parsed = reports.emplace_back(json::parse(report.json));
+    for (std::size_t k = 0; k < r.reports.size(); ++k) {
+      const learner_report& report = r.reports[k];
+      const json& parsed = parsed_reports[run][k];
       const std::string prefix = fmt::format("{},{},{}", m.variants[r.variant_index].variant, r.seed, report.step);
       const std::string& phase = phases[r.variant_index].ending_at(report.step);
       json row = json::object();
@@ -166,7 +186,7 @@ void write_learner_reports(const std::filesystem::path& dir, const manifest& m,
       }
       if (!row.empty()) {
         if (!scalars) scalars.emplace();
-        scalars->add(prefix, reports.emplace_back(std::move(row)), phase);
+        scalars->add(prefix, scalar_rows.emplace_back(std::move(row)), phase);
       }
     }
   }

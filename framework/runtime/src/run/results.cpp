@@ -5,6 +5,7 @@
 
 #include <fmt/compile.h>
 #include <fmt/format.h>
+#include <zlib.h>
 
 #include <algorithm>
 #include <chrono>
@@ -40,14 +41,37 @@ const std::string& event_name(const run_result& r, event_id e) { return r.event_
 // megabyte of text), so that a file of any size needs a bounded amount of memory.
 constexpr std::size_t csv_piece_rows = std::size_t{1} << 14;
 
+/// `text` in gzip's form (RFC 1952), as one member, at zlib's fastest level. Members one after
+/// another are one gzip file, which gzip, zlib, pandas and R read whole: so pieces of a file can be
+/// packed on two cores and the file still comes out the same.
+std::string gzip_member(std::string_view text) {
+  z_stream stream{};
+  constexpr int gzip_wrapper = 16; // added to the window bits: a gzip header and trailer, not zlib's
+  if (deflateInit2(&stream, Z_BEST_SPEED, Z_DEFLATED, MAX_WBITS + gzip_wrapper, 8, Z_DEFAULT_STRATEGY) != Z_OK)
+    throw std::runtime_error("zlib could not start compressing");
+  std::string packed(deflateBound(&stream, static_cast<uLong>(text.size())), '\0');
+  // zlib's interface is not const-correct; it does not write to the input.
+  stream.next_in = reinterpret_cast<Bytef*>(const_cast<char*>(text.data()));
+  stream.avail_in = static_cast<uInt>(text.size());
+  stream.next_out = reinterpret_cast<Bytef*>(packed.data());
+  stream.avail_out = static_cast<uInt>(packed.size());
+  const int status = deflate(&stream, Z_FINISH);
+  packed.resize(stream.total_out);
+  deflateEnd(&stream);
+  if (status != Z_STREAM_END) throw std::runtime_error("zlib could not compress a piece of a result file");
+  return packed;
+}
+
+enum class csv_form { text, gzip };
+
 // Hands `sink` the header, then every run's rows in (variant, seed) order; `row` appends one row's
 // fields after "variant,seed,". The formats are compiled (FMT_COMPILE): the rows are most of a
 // sweep's output, and formatting their numbers is most of the cost of writing them. So pieces are
-// formatted two at a time, the second by a helper thread, and handed to the sink in order: the
-// file comes out the same, and two cores share the formatting.
+// formatted (and, in gzip form, packed) two at a time, the second by a helper thread, and handed
+// to the sink in order: the file comes out the same, and two cores share the work.
 template <class Rows, class Format>
 void long_csv(const content_sink& sink, const manifest& m, const std::vector<run_result>& results,
-              std::string_view header, Rows rows_of, Format row) {
+              std::string_view header, Rows rows_of, Format row, csv_form form = csv_form::text) {
   struct piece {
     const run_result* run;
     std::size_t begin, end;
@@ -59,30 +83,41 @@ void long_csv(const content_sink& sink, const manifest& m, const std::vector<run
     for (std::size_t begin = 0; begin < n; begin += csv_piece_rows)
       pieces.push_back({&r, begin, std::min(n, begin + csv_piece_rows)});
   }
-  const auto format = [&](const piece& p, fmt::memory_buffer& out) {
-    out.clear();
+  struct piece_text {
+    fmt::memory_buffer text;
+    std::string packed;
+  };
+  const auto finish = [form](piece_text& out) {
+    if (form == csv_form::gzip) out.packed = gzip_member(std::string_view(out.text.data(), out.text.size()));
+  };
+  const auto format = [&](const piece& p, piece_text& out) {
+    out.text.clear();
     const std::string prefix = fmt::format(FMT_COMPILE("{},{},"), csv_field(m.variants[p.run->variant_index].variant), p.run->seed);
     const auto& rows = rows_of(*p.run);
     for (std::size_t i = p.begin; i < p.end; ++i) {
-      out.append(prefix);
-      row(out, *p.run, rows[i]);
-      out.push_back('\n');
+      out.text.append(prefix);
+      row(out.text, *p.run, rows[i]);
+      out.text.push_back('\n');
     }
+    finish(out);
   };
-  const auto text = [](const fmt::memory_buffer& out) { return std::string_view(out.data(), out.size()); };
+  const auto hand_over = [&](const piece_text& out) {
+    sink(form == csv_form::gzip ? std::string_view(out.packed) : std::string_view(out.text.data(), out.text.size()));
+  };
 
-  fmt::memory_buffer first, second;
-  first.append(header);
-  first.push_back('\n');
-  sink(text(first));
+  piece_text first, second;
+  first.text.append(header);
+  first.text.push_back('\n');
+  finish(first);
+  hand_over(first);
   for (std::size_t i = 0; i < pieces.size(); i += 2) {
     std::future<void> helper;
     if (i + 1 < pieces.size()) helper = std::async(std::launch::async, [&, i] { format(pieces[i + 1], second); });
     format(pieces[i], first);
-    sink(text(first));
+    hand_over(first);
     if (helper.valid()) {
       helper.get();
-      sink(text(second));
+      hand_over(second);
     }
   }
 }
@@ -280,6 +315,73 @@ std::string utc_timestamp() {
   return buf;
 }
 
+namespace {
+
+/// intrinsic_bins.json: what Figure 2 draws, read in milliseconds where intrinsic.csv.gz would take
+/// seconds: per variant, each seed's occurrences and reward sums per event in bins of
+/// intrinsic_bin_steps steps, and every occurrence of its first run (the one the figure shows).
+nlohmann::json intrinsic_bins(const manifest& m, const std::vector<run_result>& results) {
+  using json = nlohmann::json;
+  json events = json::array(); // in the order they first appear in intrinsic.csv.gz
+  std::set<std::string> seen;
+  json variants = json::array();
+  std::vector<std::ptrdiff_t> entry_of(m.variants.size(), -1);
+  for (const run_result& r : results) {
+    if (!r.ok) continue;
+    if (entry_of[r.variant_index] < 0) {
+      entry_of[r.variant_index] = static_cast<std::ptrdiff_t>(variants.size());
+      variants.push_back({{"name", m.variants[r.variant_index].variant},
+                          {"steps", m.variants[r.variant_index].steps},
+                          {"seeds", json::array()},
+                          {"last_step", nullptr},
+                          {"first_run", nullptr},
+                          {"events", json::object()}});
+    }
+    json& variant = variants[static_cast<std::size_t>(entry_of[r.variant_index])];
+    // The run Figure 2 shows: the variant's first with rows in intrinsic.csv.gz or evaluation.csv.
+    const bool first = variant["first_run"].is_null() && (!r.intrinsic.empty() || !r.evaluation.empty());
+    if (first) variant["first_run"] = {{"seed", r.seed}, {"events", json::object()}};
+    if (r.intrinsic.empty()) continue;
+    variant["seeds"].push_back(r.seed);
+    const std::int64_t steps = std::max<std::int64_t>(m.variants[r.variant_index].steps, 1);
+    const auto bins = static_cast<std::size_t>((steps + intrinsic_bin_steps - 1) / intrinsic_bin_steps);
+    std::map<event_id, std::pair<std::vector<std::int64_t>, std::vector<double>>> binned;
+    std::int64_t last_step = variant["last_step"].is_null() ? 0 : variant["last_step"].get<std::int64_t>();
+    for (const intrinsic_row& x : r.intrinsic) {
+      const std::string& event = event_name(r, x.event);
+      if (seen.insert(event).second) events.push_back(event);
+      auto& [occurrences, reward_sum] = binned[x.event];
+      if (occurrences.empty()) {
+        occurrences.assign(bins, 0);
+        reward_sum.assign(bins, 0.0);
+      }
+      // Bin b holds steps b * width + 1 .. (b + 1) * width: a step is the transition that ends there.
+      const auto bin = static_cast<std::size_t>(std::clamp<std::int64_t>((x.step - 1) / intrinsic_bin_steps, 0,
+                                                                          static_cast<std::int64_t>(bins) - 1));
+      ++occurrences[bin];
+      reward_sum[bin] += x.reward;
+      last_step = std::max(last_step, x.step);
+      if (first) {
+        json& shown = variant["first_run"]["events"][event];
+        if (shown.is_null()) shown = {{"step", json::array()}, {"reward", json::array()}};
+        shown["step"].push_back(x.step);
+        shown["reward"].push_back(x.reward);
+      }
+    }
+    variant["last_step"] = last_step;
+    for (const auto& [id, sums] : binned) {
+      json& event = variant["events"][event_name(r, id)];
+      if (event.is_null()) event = {{"seeds", json::array()}, {"occurrences", json::array()}, {"reward_sum", json::array()}};
+      event["seeds"].push_back(r.seed);
+      event["occurrences"].push_back(sums.first);
+      event["reward_sum"].push_back(sums.second);
+    }
+  }
+  return {{"bin_steps", intrinsic_bin_steps}, {"events", events}, {"variants", variants}};
+}
+
+} // namespace
+
 void write_run_directory(const std::filesystem::path& dir, const manifest& m, const std::vector<run_result>& results,
                          const provenance_info& info) {
   std::filesystem::create_directories(dir);
@@ -305,7 +407,7 @@ void write_run_directory(const std::filesystem::path& dir, const manifest& m, co
   std::string intrinsic_header = "variant,seed,step,event,reward";
   for (std::size_t i = 0; i < raw_columns; ++i) fmt::format_to(std::back_inserter(intrinsic_header), ",raw_{}", i);
   intrinsic_header += ",phase";
-  write_file_atomically(dir / "intrinsic.csv", [&](const content_sink& sink) {
+  write_file_atomically(dir / "intrinsic.csv.gz", [&](const content_sink& sink) {
     long_csv(sink, m, results, intrinsic_header, [](const run_result& r) -> const auto& { return r.intrinsic; },
              [raw_columns, &phase_ending_at](fmt::memory_buffer& out, const run_result& r, const intrinsic_row& x) {
                fmt::format_to(std::back_inserter(out), FMT_COMPILE("{},{},{}"), x.step, event_name(r, x.event),
@@ -322,8 +424,10 @@ void write_run_directory(const std::filesystem::path& dir, const manifest& m, co
                }
                out.push_back(',');
                out.append(phase_ending_at(r, x.step));
-             });
+             },
+             csv_form::gzip);
   });
+  write_file_atomically(dir / "intrinsic_bins.json", intrinsic_bins(m, results).dump() + "\n");
   write_file_atomically(dir / "evaluation.csv", [&](const content_sink& sink) {
     long_csv(sink, m, results, "variant,seed,step,event,steps,achieved,phase",
              [](const run_result& r) -> const auto& { return r.evaluation; },

@@ -6,6 +6,7 @@
 #include <imrl/runtime/runner.hpp>
 
 #include <array>
+#include <cstdint>
 #include <filesystem>
 #include <functional>
 #include <string>
@@ -36,10 +37,14 @@ void write_file_atomically(const std::filesystem::path& file, const std::functio
 
 /// The files write_run_directory writes, by name (the figures are the plotting script's);
 /// occupancy.csv only when the manifest records occupancy. The learner's reports add learner.csv
-/// and learner_<table>.csv, named by the tables of the reports.
-inline constexpr std::array<const char*, 8> run_directory_files{
-    "manifest.resolved.json", "provenance.json", "episodes.csv", "intrinsic.csv",
-    "evaluation.csv",         "runs.csv",        "summary.json", "occupancy.csv"};
+/// and learner_<table>.csv, named by the tables of the reports. "intrinsic.csv" is what run
+/// directories held before intrinsic.csv.gz: a run started over in one removes it too.
+inline constexpr std::array<const char*, 10> run_directory_files{
+    "manifest.resolved.json", "provenance.json", "episodes.csv",  "intrinsic.csv.gz", "intrinsic_bins.json",
+    "evaluation.csv",         "runs.csv",        "summary.json",  "occupancy.csv",    "intrinsic.csv"};
+
+/// The width, in training steps, of intrinsic_bins.json's bins: Figure 2's default bin.
+inline constexpr std::int64_t intrinsic_bin_steps = 250;
 
 /// The phase (phases_of) that a row of the result files belongs to, found by its training step:
 /// the `phase` column of every result file.
@@ -82,7 +87,8 @@ struct provenance_info {
 };
 
 /// Everything the run directory holds: manifest.resolved.json, provenance.json, episodes.csv,
-/// intrinsic.csv, evaluation.csv, runs.csv, summary.json, when the manifest records occupancy,
+/// intrinsic.csv.gz (gzip: one row per salient-event occurrence is most of a run's output, and
+/// packs about 17 times), intrinsic_bins.json (what Figure 2 draws), evaluation.csv, runs.csv, summary.json, when the manifest records occupancy,
 /// occupancy.csv and, when the learner reports what it learned, learner.csv and
 /// learner_<table>.csv.
 void write_run_directory(const std::filesystem::path& dir, const manifest& m,
