@@ -9,6 +9,7 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <csignal>
 #include <cstdio>
 #include <cstdlib>
 
@@ -59,14 +60,68 @@ runtime::manifest load_manifest(const manifest_options& o, registry::registry& r
   return runtime::resolve_manifest(doc, source, reg);
 }
 
-int draw_figures(const fs::path& run_dir) {
+std::string single_quoted(const std::string& word) {
+  std::string quoted = "'";
+  for (const char c : word)
+    quoted += c == '\'' ? std::string("'\\''") : std::string(1, c);
+  return quoted + "'";
+}
+
+started_script::started_script(const std::string& command) {
+  // The interpreter's absence is said once, when the script is needed, not also by the shell now.
+  const fs::path python = python_interpreter();
+  if (python.is_absolute() && !fs::exists(python)) return;
+  std::fflush(stdout);
+  // Ctrl-C while the runs run is the host's to handle (it saves what ran and says how to resume):
+  // the waiting script ignores it, and is ended by the end of its input.
+  input_ = ::popen(("trap '' INT; exec " + command + " --start-on-stdin").c_str(), "w");
+}
+
+started_script::~started_script() {
+  if (input_ != nullptr) ::pclose(input_); // end of input: the script ends without a word
+}
+
+int started_script::begin_and_wait() {
+  if (input_ == nullptr) return -1;
+  // A script that has died already must not take the host with it (SIGPIPE): its status says it.
+  const auto previous = std::signal(SIGPIPE, SIG_IGN);
+  std::fputs("begin\n", input_);
+  std::fflush(input_);
+  std::signal(SIGPIPE, previous);
+  const int status = ::pclose(input_);
+  input_ = nullptr;
+  return status;
+}
+
+std::string figure_command(const fs::path& run_dir) {
+  return fmt::format("{} {} {}", single_quoted(python_interpreter()), single_quoted(data_file("imrl_plot.py").string()),
+                     single_quoted(run_dir.string()));
+}
+
+std::string comparison_command(const fs::path& run_dir, const std::string& baseline) {
+  std::string command = fmt::format("{} {} {}", single_quoted(python_interpreter()),
+                                    single_quoted(data_file("imrl_compare.py").string()),
+                                    single_quoted(run_dir.string()));
+  if (!baseline.empty()) command += " --baseline " + single_quoted(baseline);
+  return command;
+}
+
+result_scripts result_scripts::start(const runtime::manifest& m, bool plot) {
+  result_scripts scripts;
+  if (!plot) return scripts;
+  scripts.figures = std::make_unique<started_script>(figure_command(m.output));
+  if (m.variants.size() > 1) scripts.comparison = std::make_unique<started_script>(comparison_command(m.output, ""));
+  return scripts;
+}
+
+int draw_figures(const fs::path& run_dir, started_script* ahead) {
   const fs::path script = data_file("imrl_plot.py");
   if (!fs::exists(script)) {
     fmt::print(stderr, "imrl plot: the plotting script is missing ({}): reinstall imrl\n", script.string());
     return exit_user_error;
   }
-  const std::string command = fmt::format("'{}' '{}' '{}'", python_interpreter(), script.string(), run_dir.string());
-  if (std::system(command.c_str()) != 0) {
+  const std::string command = figure_command(run_dir);
+  if ((ahead != nullptr ? ahead->begin_and_wait() : std::system(command.c_str())) != 0) {
     fmt::print(stderr, "imrl plot: drawing the figures failed ({}); is python3-matplotlib installed?\n", command);
     return exit_failed;
   }
@@ -74,11 +129,11 @@ int draw_figures(const fs::path& run_dir) {
 }
 
 int write_results(const runtime::manifest& m, const std::vector<runtime::run_result>& results,
-                  const runtime::provenance_info& info, bool plot) {
+                  const runtime::provenance_info& info, result_scripts& scripts) {
   runtime::write_run_directory(m.output, m, results, info);
-  int plotted = plot ? draw_figures(m.output) : exit_ok;
+  int plotted = scripts.plot() ? draw_figures(m.output, scripts.figures.get()) : exit_ok;
   // With variants, their comparison over seeds follows the figures; without plotting, neither.
-  if (plotted == exit_ok && plot && m.variants.size() > 1) plotted = compare_variants(m.output, "");
+  if (plotted == exit_ok && scripts.comparison) plotted = compare_variants(m.output, "", scripts.comparison.get());
   // The result itself, from the files just written: what `imrl summary` prints again.
   fmt::print("{}", runtime::format_digest(runtime::read_results_digest(m.output)));
   // Before any line on stderr, so that a terminal or a log shows them in this order.

@@ -9,8 +9,10 @@
 
 #include <CLI/CLI.hpp>
 
+#include <cstdio>
 #include <filesystem>
 #include <functional>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -63,19 +65,58 @@ command_action add_gather_command(CLI::App& app);
 command_action add_status_command(CLI::App& app);
 command_action add_submit_command(CLI::App& app);
 
-/// What a sweep's finished runs give, written into m.output: the run directory's files (CSV,
-/// summary.json, manifest, provenance), then, when `plot`, the figures and, with variants, their
-/// comparison; then the failed runs are listed. `imrl run` ends with it and `imrl gather` is it,
-/// so that both write the same files. Runs marked missing (gather --partial) are neither ok nor
-/// failed. Returns the exit status.
-int write_results(const runtime::manifest& m, const std::vector<runtime::run_result>& results,
-                  const runtime::provenance_info& info, bool plot);
+/// `word` as one word for the shell, whatever it holds.
+[[nodiscard]] std::string single_quoted(const std::string& word);
 
-/// Draws a run directory's figures with the plotting script. Returns an exit status.
-int draw_figures(const std::filesystem::path& run_dir);
+/// One of the host's Python scripts (imrl_plot.py, imrl_compare.py), started ahead of its work
+/// with --start-on-stdin: it loads its libraries, about half a second of the interpreter's time,
+/// while the runs run, and reads the run directory once begin_and_wait() lets it. Destroyed
+/// without that, it ends without doing anything.
+class started_script {
+public:
+  /// Starts `command` (a shell command line) with --start-on-stdin appended.
+  explicit started_script(const std::string& command);
+  started_script(const started_script&) = delete;
+  started_script& operator=(const started_script&) = delete;
+  ~started_script();
+  /// Lets the script begin and waits for it to end: its status as std::system gives it (-1 when
+  /// it could not be started).
+  int begin_and_wait();
+
+private:
+  std::FILE* input_ = nullptr;
+};
+
+/// The shell commands that draw a run directory's figures and compare its variants.
+[[nodiscard]] std::string figure_command(const std::filesystem::path& run_dir);
+[[nodiscard]] std::string comparison_command(const std::filesystem::path& run_dir, const std::string& baseline);
+
+/// What draws and compares a sweep's results: the scripts, started ahead when plotting (the
+/// figures', and with variants the comparison's), none without.
+struct result_scripts {
+  std::unique_ptr<started_script> figures;
+  std::unique_ptr<started_script> comparison;
+  /// The scripts for `m`'s run directory, started now; none when `plot` is false.
+  [[nodiscard]] static result_scripts start(const runtime::manifest& m, bool plot);
+  [[nodiscard]] bool plot() const { return figures != nullptr; }
+};
+
+/// What a sweep's finished runs give, written into m.output: the run directory's files (CSV,
+/// summary.json, manifest, provenance), then, when `scripts` plot, the figures and, with
+/// variants, their comparison; then the failed runs are listed. `imrl run` ends with it and `imrl
+/// gather` is it, so that both write the same files. Runs marked missing (gather --partial) are
+/// neither ok nor failed. Returns the exit status.
+int write_results(const runtime::manifest& m, const std::vector<runtime::run_result>& results,
+                  const runtime::provenance_info& info, result_scripts& scripts);
+
+/// Draws a run directory's figures with the plotting script, the one started ahead when given.
+/// Returns an exit status.
+int draw_figures(const std::filesystem::path& run_dir, started_script* ahead = nullptr);
 /// Compares a run directory's variants over seeds with the comparison script (comparison.md,
 /// comparison.json, figures/compare-*) against `baseline`; when it is empty, against the
-/// manifest's "baseline", else base, else the first variant. Returns an exit status.
-int compare_variants(const std::filesystem::path& run_dir, const std::string& baseline);
+/// manifest's "baseline", else base, else the first variant. Runs the one started ahead when
+/// given. Returns an exit status.
+int compare_variants(const std::filesystem::path& run_dir, const std::string& baseline,
+                     started_script* ahead = nullptr);
 
 } // namespace imrl::host

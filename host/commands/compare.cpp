@@ -13,14 +13,6 @@ namespace {
 
 namespace fs = std::filesystem;
 
-/// `word` as one word for the shell, whatever it holds.
-std::string single_quoted(const std::string& word) {
-  std::string quoted = "'";
-  for (const char c : word)
-    quoted += c == '\'' ? std::string("'\\''") : std::string(1, c);
-  return quoted + "'";
-}
-
 struct compare_options {
   std::string run_dir;
   std::string baseline;
@@ -28,16 +20,14 @@ struct compare_options {
 
 } // namespace
 
-int compare_variants(const fs::path& run_dir, const std::string& baseline) {
+int compare_variants(const fs::path& run_dir, const std::string& baseline, started_script* ahead) {
   const fs::path script = data_file("imrl_compare.py");
   if (!fs::exists(script)) {
     fmt::print(stderr, "imrl compare: the comparison script is missing ({}): reinstall imrl\n", script.string());
     return exit_user_error;
   }
-  std::string command = fmt::format("{} {} {}", single_quoted(python_interpreter()), single_quoted(script.string()),
-                                    single_quoted(run_dir.string()));
-  if (!baseline.empty()) command += " --baseline " + single_quoted(baseline);
-  const int status = std::system(command.c_str());
+  const std::string command = comparison_command(run_dir, baseline);
+  const int status = ahead != nullptr ? ahead->begin_and_wait() : std::system(command.c_str());
   if (status == 0) return exit_ok;
   // The script exits with the host's status for bad input after saying in one line what is wrong
   // with the run directory; anything else is the interpreter's or its libraries' failure.

@@ -41,7 +41,8 @@ int gather(const gather_options& o) {
   runtime::provenance_info info{IMRL_VERSION_STRING, git_commit(),       host_compiler(),
                                 store.command(),     store.started_at(), store.resumed_at()};
   info.shards = store.shards();
-  return write_results(m, gathered.results, info, !o.no_plot);
+  result_scripts scripts = result_scripts::start(m, !o.no_plot);
+  return write_results(m, gathered.results, info, scripts);
 }
 
 } // namespace

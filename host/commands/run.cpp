@@ -253,6 +253,8 @@ int run(const run_options& o, const std::string& command_line) {
   }
   if (o.resume) fmt::print(stderr, "imrl: resuming: {} of {} runs are saved already\n", saved, total_runs);
 
+  // The figure scripts load their libraries while the runs run.
+  result_scripts scripts = result_scripts::start(m, !o.no_plot && part.whole());
   std::vector<runtime::run_result> results;
   {
     progress_reporter progress(steps_to_do, total_runs);
@@ -282,7 +284,7 @@ int run(const run_options& o, const std::string& command_line) {
   return write_results(
       m, results,
       {IMRL_VERSION_STRING, git_commit(), host_compiler(), store.command(), store.started_at(), store.resumed_at()},
-      !o.no_plot);
+      scripts);
 }
 
 } // namespace

@@ -724,11 +724,16 @@ def main(argv=None):
                         help=f"bootstrap samples per interval (default: {RESAMPLES})")
     parser.add_argument("--bootstrap-seed", metavar="S", type=int, default=BOOTSTRAP_SEED,
                         help=f"seed of the bootstrap's random streams (default: {BOOTSTRAP_SEED})")
+    parser.add_argument("--start-on-stdin", action="store_true",
+                        help="load the libraries, then wait for a line on standard input before "
+                        "reading the run directory; end quietly if the input ends first")
     args = parser.parse_args(argv)
     if args.resamples < 1:
         parser.error("--resamples must be positive")
     if args.bootstrap_seed < 0:
         parser.error("--bootstrap-seed must not be negative")
+    if args.start_on_stdin and not plot.wait_for_start():
+        return 0
     try:
         if not os.path.isdir(args.run_dir):
             raise plot.input_error(f"missing run directory {args.run_dir}")

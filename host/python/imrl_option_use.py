@@ -76,10 +76,10 @@ def shares_over_time(scalars, options, variant):
     return result
 
 
-def draw_figure(run_dir, context, variant, stem):
-    """Figure 4 for one variant, when the run directory has option reports; returns whether it
-    was drawn."""
-    reports = read_reports(run_dir)
+def draw_figure(context, variant, stem):
+    """Figure 4 for one variant, when the run directory has option reports (context's
+    "option_reports", from read_reports); returns whether it was drawn."""
+    reports = context["option_reports"]
     if reports is None:
         return False
     scalars, options = reports

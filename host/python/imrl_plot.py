@@ -3,8 +3,10 @@
 
 Usage: imrl_plot.py RUN_DIR [--out FIGDIR] [--bin STEPS]
 
-Reads RUN_DIR/manifest.resolved.json, RUN_DIR/evaluation.csv and RUN_DIR/intrinsic.csv and writes,
-for each variant, as PNG (150 dpi) and SVG:
+Reads RUN_DIR/manifest.resolved.json, RUN_DIR/evaluation.csv and Figure 2's data, from
+RUN_DIR/intrinsic_bins.json (what the host writes for it) or else RUN_DIR/intrinsic.csv.gz
+(intrinsic.csv in run directories of earlier versions), and writes, for each variant, as PNG
+(150 dpi) and SVG:
   fig2-intrinsic-first5000  intrinsic reward of each salient event over the first 5,000 steps
   fig2-intrinsic            the same over the whole run
   fig3-steps-to-event       steps to each event at every evaluation: median and interquartile range
@@ -16,17 +18,22 @@ Figure 2 draws one run, the variant's first seed in the manifest's order, and th
 seeds; Figure 3 counts an evaluation that missed an event as the whole horizon.
 Every file is written atomically and its path printed on a line of its own. A missing input file
 ends the program with status 1 and a one-line message naming it; a CSV without rows still gives
-figures, which say "no data".
+figures, which say "no data". With --start-on-stdin the script loads its libraries, then waits for
+a line on standard input before it reads anything ("imrl run" starts it so while the runs run, and
+ends it quietly by closing its input when they fail).
 """
 
 import argparse
 import contextlib
+import csv
+import gzip
 import io
 import json
 import math
 import multiprocessing
 import os
 import re
+import signal
 import sys
 import tempfile
 
@@ -37,7 +44,6 @@ matplotlib.use("Agg")
 # The backend must be chosen before pyplot loads.
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
-import pandas as pd  # noqa: E402
 from matplotlib.lines import Line2D  # noqa: E402
 from matplotlib.patches import Patch  # noqa: E402
 from matplotlib.ticker import FixedLocator, MaxNLocator, StrMethodFormatter  # noqa: E402
@@ -45,6 +51,9 @@ from matplotlib.ticker import FixedLocator, MaxNLocator, StrMethodFormatter  # n
 PROGRAM = "imrl_plot"
 EVALUATION_COLUMNS = ("variant", "seed", "step", "event", "steps", "achieved")
 INTRINSIC_COLUMNS = ("variant", "seed", "step", "event", "reward")
+# intrinsic.csv.gz, or the uncompressed file of run directories written before it.
+INTRINSIC_FILES = ("intrinsic.csv.gz", "intrinsic.csv")
+INTRINSIC_BINS_FILE = "intrinsic_bins.json"
 DEFAULT_HORIZON = 150  # the paper's evaluation episodes (Stout et al. 2005, Figure 3)
 FIRST_STEPS = 5000  # Figure 2's close-up, where the rewards of the first events fall
 PNG_DPI = 150
@@ -102,10 +111,20 @@ def read_manifest(run_dir):
     return manifest
 
 
+def open_text(path):
+    """The CSV file at `path` as text, unpacked on the fly when it is gzip (a name ending in .gz)."""
+    if path.endswith(".gz"):
+        return gzip.open(path, "rt", encoding="utf-8", newline="")
+    return open(path, encoding="utf-8", newline="")
+
+
 def read_frame(path, columns, numeric):
-    """The CSV at `path` as a DataFrame of `columns` (other columns are ignored), read by pandas'
-    C parser: the columns in `numeric` as float, the others as text (categorical, as they repeat).
-    A file without a header or rows gives an empty frame."""
+    """The CSV at `path` (gzip when its name ends in .gz) as a pandas DataFrame of `columns` (other
+    columns are ignored), read by pandas' C parser: the columns in `numeric` as float, the others as
+    text (categorical, as they repeat). A file without a header or rows gives an empty frame.
+    pandas is imported here, by the only readers that need it: importing it takes longer than
+    reading most run directories' files."""
+    import pandas as pd
     if not os.path.isfile(path):
         raise input_error(f"missing {path}")
     try:
@@ -128,36 +147,57 @@ def read_frame(path, columns, numeric):
     except ValueError:
         frame = None  # a value that is not a number: found and named below
     if frame is None or frame[[name for name in columns if name in numeric]].isna().any().any():
-        raise input_error(not_a_number(path, columns, numeric))
+        raise input_error(table_problem(path, columns, numeric))
     return frame[list(columns)]
 
 
-def not_a_number(path, columns, numeric):
-    """The message naming the first field of `numeric` at `path` that is not a number."""
-    text = pd.read_csv(path, usecols=list(columns), dtype=str, keep_default_na=False)
-    for name in columns:
-        if name not in numeric:
-            continue
-        values = pd.to_numeric(text[name], errors="coerce")
-        bad = values.isna()
-        if bad.any():
-            index = int(np.flatnonzero(bad.to_numpy())[0])
-            # Line 1 is the header.
-            return f"{path}:{index + 2}: {name} is '{text[name].iloc[index]}', not a number"
-    return f"{path}: a row has too few fields"
+def table_problem(path, columns, numeric):
+    """The message naming the first field of `numeric` at `path` that is not a number, or the first
+    row with too few fields."""
+    try:
+        read_table(path, columns, numeric)
+    except input_error as error:
+        return str(error)
+    return f"{path}: a value is not a number"
 
 
 def read_table(path, columns, numeric):
-    """Rows of the CSV at `path` as dicts of `columns`, as read_frame reads them."""
-    frame = read_frame(path, columns, numeric)
-    return [{name: (float(value) if name in numeric else str(value))
-             for name, value in zip(columns, row)}
-            for row in frame.itertuples(index=False, name=None)]
+    """Rows of the CSV at `path` (gzip when its name ends in .gz) as dicts of `columns` (other
+    columns are ignored): those in `numeric` as float, as Python's float() reads them, the others
+    as text. A file without a header or rows gives no rows. Read with the csv module: for the
+    files of a few megabytes it reads, that takes less time than importing pandas."""
+    if not os.path.isfile(path):
+        raise input_error(f"missing {path}")
+    with open_text(path) as stream:
+        reader = csv.reader(stream)
+        header = next(reader, None)
+        if header is None:
+            return []
+        absent = [name for name in columns if name not in header]
+        if absent:
+            raise input_error(f"{path}: missing column(s) {', '.join(absent)}; "
+                              f"expected a header starting {','.join(columns)}")
+        fields = [(name, header.index(name), float if name in numeric else str)
+                  for name in columns]
+        rows = []
+        for values in reader:
+            try:
+                rows.append({name: kind(values[at]) for name, at, kind in fields})
+            except (IndexError, ValueError):
+                raise input_error(field_problem(path, reader.line_num, values, fields)) from None
+        return rows
 
 
-def unique_in_order(column):
-    """The distinct values of a frame's column, as text, in the order they first appear."""
-    return [str(value) for value in column.unique()] if len(column) else []
+def field_problem(path, line, values, fields):
+    for name, at, kind in fields:
+        if at >= len(values):
+            return f"{path}:{line}: a row has too few fields"
+        if kind is float:
+            try:
+                float(values[at])
+            except ValueError:
+                return f"{path}:{line}: {name} is '{values[at]}', not a number"
+    return f"{path}:{line}: cannot read the row"
 
 
 def ordered_unique(values):
@@ -260,25 +300,44 @@ def place_legend(ax, extra_handles):
               fontsize=9)
 
 
-def binned_median(runs, bin_width, last_step):
-    """Bins of `bin_width` steps from 0 to `last_step` (the last one may be shorter, and holds
-    `last_step` itself), and per bin the median over runs of each run's mean reward in it, over
-    the runs with an occurrence there, NaN when none has one. `runs` holds (steps, rewards)
-    arrays. Returns the bin edges and the medians."""
+def bin_of(steps, bin_width, bins):
+    """The bin of each of `steps` (an array): bin b holds steps b * bin_width + 1 up to
+    (b + 1) * bin_width, for a step is the transition that ends there; the last of `bins` bins
+    holds the steps beyond, step 0 the first."""
+    return np.clip(np.ceil(steps / bin_width).astype(int) - 1, 0, bins - 1)
+
+
+def bin_means(runs, bin_width, last_step):
+    """Per run of `runs` ((steps, rewards) arrays), its mean reward in each bin of `bin_width`
+    steps from 0 to `last_step` (bin_of), NaN in a bin without occurrences: a row per run."""
     bins = max(1, math.ceil(last_step / bin_width))
     means = np.full((len(runs), bins), np.nan)
     for index, (steps, rewards) in enumerate(runs):
-        which = np.minimum((steps // bin_width).astype(int), bins - 1)
+        which = bin_of(steps, bin_width, bins)
         counts = np.bincount(which, minlength=bins)
         sums = np.bincount(which, weights=rewards, minlength=bins)
         occupied = counts > 0
         means[index, occupied] = sums[occupied] / counts[occupied]
+    return means
+
+
+def median_over_runs(means, bin_width, last_step):
+    """The bin edges (the last bin may be shorter) and per bin the median over the rows of
+    `means` (bin_means) that have a value there, NaN where none has one."""
+    bins = means.shape[1]
     medians = np.full(bins, np.nan)
     has_data = np.any(~np.isnan(means), axis=0)
     if has_data.any():
         medians[has_data] = np.nanmedian(means[:, has_data], axis=0)
     edges = np.minimum(np.arange(bins + 1) * bin_width, last_step)
     return edges, medians
+
+
+def binned_median(runs, bin_width, last_step):
+    """Bins of `bin_width` steps from 0 to `last_step`, and per bin the median over runs of each
+    run's mean reward in it, over the runs with an occurrence there, NaN when none has one. `runs`
+    holds (steps, rewards) arrays. Returns the bin edges and the medians."""
+    return median_over_runs(bin_means(runs, bin_width, last_step), bin_width, last_step)
 
 
 def broken_at_gaps(points, gap):
@@ -306,12 +365,153 @@ def occurrences(rows):
     return result
 
 
+class intrinsic_rows:
+    """Figure 2's data from the rows of intrinsic.csv.gz (a frame of INTRINSIC_COLUMNS): what
+    intrinsic_bins gives from the host's summary of them, for any bins."""
+
+    def __init__(self, frame):
+        self.variants = [str(value) for value in frame["variant"].unique()]
+        self.events = [str(value) for value in frame["event"].unique()]
+        self.by_variant = {variant: frame[frame["variant"] == variant] for variant in self.variants}
+        self.runs = {}
+
+    def seeds(self, variant):
+        rows = self.by_variant.get(variant)
+        return [] if rows is None else [str(value) for value in rows["seed"].unique()]
+
+    def last_step(self, variant):
+        rows = self.by_variant.get(variant)
+        return None if rows is None or not len(rows) else float(rows["step"].max())
+
+    def _runs(self, variant, last_step):
+        if (variant, last_step) not in self.runs:
+            rows = self.by_variant.get(variant)
+            self.runs[(variant, last_step)] = {} if rows is None else \
+                occurrences(rows[rows["step"].to_numpy() <= last_step])
+        return self.runs[(variant, last_step)]
+
+    def covers(self, variant, seed, last_step, bin_width):
+        return True
+
+    def shown(self, variant, seed, event, last_step):
+        """The (step, reward) rows of `event`'s occurrences up to `last_step` in run `seed`, in the
+        order of the file."""
+        return self._runs(variant, last_step).get((event, seed), np.empty((0, 2)))
+
+    def means(self, variant, event, seeds, last_step, bin_width):
+        """bin_means of the runs among `seeds` with an occurrence of `event` up to `last_step`;
+        None when none has one."""
+        runs = self._runs(variant, last_step)
+        present = [runs[(event, seed)] for seed in seeds if (event, seed) in runs]
+        return bin_means([(run[:, 0], run[:, 1]) for run in present], bin_width, last_step) \
+            if present else None
+
+    def any_within(self, variant, last_step):
+        return bool(self._runs(variant, last_step))
+
+
+class intrinsic_bins:
+    """Figure 2's data from intrinsic_bins.json, which the host writes beside intrinsic.csv.gz: per
+    variant, each run's occurrences and reward sums per event in bins of "bin_steps" steps (bin_of),
+    and every occurrence of its first run. It gives the numbers intrinsic_rows gives from the
+    rows for Figure 2's bins that are whole numbers of its own (sums of its sums), and for the
+    first run alone; covers() says when."""
+
+    def __init__(self, document):
+        self.bin_steps = document["bin_steps"]
+        self.events = [str(event) for event in document["events"]]
+        self.by_variant = {str(entry["name"]): entry for entry in document["variants"]}
+        self.variants = list(self.by_variant)
+
+    @staticmethod
+    def read(run_dir):
+        """The run directory's intrinsic_bins.json, or None when it has none (run directories of
+        earlier versions) or it is not one this script reads."""
+        path = os.path.join(run_dir, INTRINSIC_BINS_FILE)
+        try:
+            with open(path, encoding="utf-8") as stream:
+                return intrinsic_bins(json.load(stream))
+        except (OSError, ValueError, KeyError, TypeError):
+            return None
+
+    def seeds(self, variant):
+        entry = self.by_variant.get(variant)
+        return [] if entry is None else [str(seed) for seed in entry["seeds"]]
+
+    def last_step(self, variant):
+        entry = self.by_variant.get(variant)
+        return None if entry is None or entry["last_step"] is None else float(entry["last_step"])
+
+    def covers(self, variant, seed, last_step, bin_width):
+        """Whether this file holds Figure 2's data for `variant` up to `last_step` in bins of
+        `bin_width`, with run `seed` shown."""
+        entry = self.by_variant.get(variant)
+        if entry is None:
+            return True  # no occurrences at all
+        whole_bins = bin_width % self.bin_steps == 0 and \
+            (last_step % self.bin_steps == 0 or last_step >= entry["steps"])
+        shown = entry["first_run"]
+        return whole_bins and shown is not None and str(shown["seed"]) == seed
+
+    def shown(self, variant, seed, event, last_step):
+        entry = self.by_variant.get(variant)
+        points = None if entry is None else entry["first_run"]["events"].get(event)
+        if points is None:
+            return np.empty((0, 2))
+        points = np.column_stack((np.asarray(points["step"], dtype=float),
+                                  np.asarray(points["reward"], dtype=float)))
+        return points[points[:, 0] <= last_step]
+
+    def _included(self, last_step):
+        return math.ceil(last_step / self.bin_steps)
+
+    def means(self, variant, event, seeds, last_step, bin_width):
+        entry = self.by_variant.get(variant)
+        binned = None if entry is None else entry["events"].get(event)
+        if binned is None:
+            return None
+        included = self._included(last_step)
+        bins = max(1, math.ceil(last_step / bin_width))
+        # Each of this file's bins lies inside one of the figure's.
+        target = np.arange(included) // int(bin_width // self.bin_steps)
+        runs = dict(zip(map(str, binned["seeds"]), zip(binned["occurrences"], binned["reward_sum"])))
+        rows = []
+        for seed in seeds:
+            if seed not in runs:
+                continue
+            counts, sums = (np.asarray(values[:included], dtype=float) for values in runs[seed])
+            if not counts.any():
+                continue
+            counts = np.bincount(target, weights=counts, minlength=bins)
+            sums = np.bincount(target, weights=sums, minlength=bins)
+            row = np.full(bins, np.nan)
+            occupied = counts > 0
+            row[occupied] = sums[occupied] / counts[occupied]
+            rows.append(row)
+        return np.array(rows) if rows else None
+
+    def any_within(self, variant, last_step):
+        entry = self.by_variant.get(variant)
+        included = self._included(last_step)
+        return entry is not None and any(
+            any(counts[:included]) for binned in entry["events"].values()
+            for counts in binned["occurrences"])
+
+
+def read_intrinsic(run_dir):
+    """intrinsic_rows of the run directory's intrinsic.csv.gz (or, in a directory of an earlier
+    version, intrinsic.csv)."""
+    paths = [os.path.join(run_dir, name) for name in INTRINSIC_FILES]
+    path = next((path for path in paths if os.path.isfile(path)), paths[0])
+    return intrinsic_rows(read_frame(path, INTRINSIC_COLUMNS, {"step", "reward"}))
+
+
 def draw_intrinsic(context, variant, seeds, last_step, stem, title_detail):
     """Figure 2: the intrinsic reward of every occurrence of each event up to `last_step` in the
     first of `seeds` (the variant's seeds with data), and the binned median over seeds when there
     are several."""
-    bin_width = context["bin"] * max(1, math.ceil(last_step / (MAX_MEDIAN_BINS * context["bin"])))
-    rows = context["intrinsic_of"](variant)
+    bin_width = figure2_bin(context["bin"], last_step)
+    source = context["intrinsic"]
     fig, ax = plt.subplots(figsize=(9.0, 4.8), layout="constrained")
     style_axes(ax)
     ax.set_xlim(0, last_step)
@@ -323,12 +523,11 @@ def draw_intrinsic(context, variant, seeds, last_step, stem, title_detail):
         details = (title_detail, seed_count(seeds))
     else:
         shown = seeds[0]
-        runs = occurrences(rows[rows["step"].to_numpy() <= last_step])
         drew_median = False
         for index, event in enumerate(context["events"]):
             colour = EVENT_COLOURS[index % len(EVENT_COLOURS)]
             marker = EVENT_MARKERS[index % len(EVENT_MARKERS)]
-            points = runs.get((event, shown), np.empty((0, 2)))
+            points = source.shown(variant, shown, event, last_step)
             points = points[np.lexsort((points[:, 1], points[:, 0]))]
             label = event_label(event) if len(points) else \
                 f"{event_label(event)} (none in seed {shown})"
@@ -338,23 +537,28 @@ def draw_intrinsic(context, variant, seeds, last_step, stem, title_detail):
             line, = ax.plot(drawn[:, 0], drawn[:, 1], color=colour, marker=marker,
                             markersize=size, linewidth=0.6, alpha=0.85, label=label)
             line.set_rasterized(len(points) > SVG_RASTER_POINTS)
-            seed_runs = [runs[(event, seed)] for seed in seeds if (event, seed) in runs]
-            if len(seeds) > 1 and seed_runs:
-                edges, medians = binned_median([(run[:, 0], run[:, 1]) for run in seed_runs],
-                                               bin_width, last_step)
+            means = source.means(variant, event, seeds, last_step, bin_width)
+            if len(seeds) > 1 and means is not None:
+                edges, medians = median_over_runs(means, bin_width, last_step)
                 # Steps over the bins, broken where no seed had the event.
                 ax.stairs(medians, edges, baseline=None, color=colour, linewidth=2.0, alpha=0.4)
                 drew_median = True
         ax.set_ylim(bottom=min(0.0, ax.get_ylim()[0]))
         place_legend(ax, [Line2D([], [], color="0.4", linewidth=2.0, alpha=0.5,
                                  label=f"median of {len(seeds)} seeds")] if drew_median else [])
-        if not (rows["step"].to_numpy() <= last_step).any():
+        if not source.any_within(variant, last_step):
             note_no_data(ax)
         details = (title_detail, f"seed {shown} shown of {seed_count(seeds)}"
                    + (f"; pale steps: median over seeds in {bin_width:,g}-step bins"
                       if drew_median else ""))
     set_title(ax, context["name"], variant, *details)
     write_figure(fig, context["out"], stem)
+
+
+def figure2_bin(bin_width, last_step):
+    """The width of Figure 2's bins up to `last_step`: `bin_width`, or the multiple of it that
+    gives at most MAX_MEDIAN_BINS bins."""
+    return bin_width * max(1, math.ceil(last_step / (MAX_MEDIAN_BINS * bin_width)))
 
 
 def horizon_locator(horizon):
@@ -367,14 +571,9 @@ def horizon_locator(horizon):
 
 
 def steps_to_event_quartiles(rows, horizon):
-    """Per event of the evaluation `rows` (a frame or a list of dicts): the evaluation steps in
-    order, and for each the 25th, 50th and 75th percentiles over seeds of the steps to the event
-    (numpy's linear interpolation), a missed event counting as the whole horizon, as in the
-    paper."""
-    if isinstance(rows, pd.DataFrame):
-        rows = rows[["event", "step", "steps", "achieved"]]
-        rows = [dict(zip(("event", "step", "steps", "achieved"), row))
-                for row in rows.itertuples(index=False, name=None)]
+    """Per event of the evaluation `rows` (dicts): the evaluation steps in order, and for each the
+    25th, 50th and 75th percentiles over seeds of the steps to the event (numpy's linear
+    interpolation), a missed event counting as the whole horizon, as in the paper."""
     by_event = {}
     for row in rows:
         steps = row["steps"] if row["achieved"] else horizon
@@ -399,8 +598,9 @@ def draw_steps_to_event(context, variant, settings, stem, phase=None):
     total_steps = positive_number(settings.get("steps"), None)
     rows = context["evaluation_of"](variant)
     if phase is not None:
-        rows = rows[rows["phase"] == phase["name"]].assign(step=lambda r: r["step"] - phase["first_step"])
-    seeds = unique_in_order(rows["seed"])
+        rows = [{**row, "step": row["step"] - phase["first_step"]} for row in rows
+                if row["phase"] == phase["name"]]
+    seeds = ordered_unique(row["seed"] for row in rows)
     fig, ax = plt.subplots(figsize=(9.0, 4.8), layout="constrained")
     style_axes(ax)
     ax.set_ylim(0, horizon * 1.03)  # a little room so a line at the horizon is not cut in half
@@ -420,7 +620,7 @@ def draw_steps_to_event(context, variant, settings, stem, phase=None):
         disabled = evaluation.get("enabled") is False
         note_no_data(ax, "no data (evaluation disabled)" if disabled else "no data")
     else:
-        last = rows["step"].max()
+        last = max(row["step"] for row in rows)
         ax.set_xlim(0, max(total_steps or 0, last))
         quartiles_by_event = steps_to_event_quartiles(rows, horizon)
         for index, event in enumerate(context["events"]):
@@ -484,48 +684,56 @@ def plot_run(run_dir, out_dir, bin_width):
     patches = manifest.get("variants") if isinstance(manifest.get("variants"), dict) else {}
     phased = any(isinstance(document, dict) and isinstance(document.get("phases"), list)
                  for document in [manifest, *patches.values()])
-    evaluation = read_frame(os.path.join(run_dir, "evaluation.csv"),
+    evaluation = read_table(os.path.join(run_dir, "evaluation.csv"),
                             EVALUATION_COLUMNS + (("phase",) if phased else ()),
                             {"step", "steps", "achieved"})
-    intrinsic = read_frame(os.path.join(run_dir, "intrinsic.csv"), INTRINSIC_COLUMNS,
-                           {"step", "reward"})
-    variants = ordered_unique(manifest_variants(manifest) + unique_in_order(evaluation["variant"])
-                              + unique_in_order(intrinsic["variant"]))
-    by_variant = {}
-
-    def rows_of(frame, name):
-        def of(variant):
-            if (name, variant) not in by_variant:
-                by_variant[(name, variant)] = frame[frame["variant"] == variant]
-            return by_variant[(name, variant)]
-        return of
-
+    evaluation_by_variant = {}
+    for row in evaluation:
+        evaluation_by_variant.setdefault(row["variant"], []).append(row)
+    if not any(os.path.isfile(os.path.join(run_dir, name)) for name in INTRINSIC_FILES):
+        raise input_error(f"missing {os.path.join(run_dir, INTRINSIC_FILES[0])}")
+    bins = intrinsic_bins.read(run_dir)
+    intrinsic = bins or read_intrinsic(run_dir)
+    variants = ordered_unique(manifest_variants(manifest) + list(evaluation_by_variant)
+                              + intrinsic.variants)
     context = {
         "name": str(manifest.get("name", os.path.basename(os.path.abspath(run_dir)))),
-        "evaluation_of": rows_of(evaluation, "evaluation"),
-        "intrinsic_of": rows_of(intrinsic, "intrinsic"),
+        "evaluation_of": lambda variant: evaluation_by_variant.get(variant, []),
         # The host writes evaluation rows in catalogue order; events seen only in training follow.
-        "events": ordered_unique(unique_in_order(evaluation["event"])
-                                 + unique_in_order(intrinsic["event"])),
+        "events": ordered_unique([row["event"] for row in evaluation] + intrinsic.events),
         "bin": bin_width,
         "out": out_dir,
+        "option_reports": option_use.read_reports(run_dir),
     }
+    seed_order = manifest_seeds(manifest)
+    figures = []  # (variant, suffix, settings, seeds, last_step)
+    for variant in variants:
+        settings = variant_settings(manifest, variant)
+        evaluated = context["evaluation_of"](variant)
+        appearing = ordered_unique(intrinsic.seeds(variant) + [row["seed"] for row in evaluated])
+        present = set(appearing)
+        seeds = [seed for seed in ordered_unique(seed_order + appearing) if seed in present]
+        steps_seen = [step for step in (intrinsic.last_step(variant),
+                                        max((row["step"] for row in evaluated), default=None))
+                      if step is not None]
+        last_step = positive_number(settings.get("steps"), None) or \
+            max(steps_seen, default=FIRST_STEPS)
+        figures.append((variant, f"-{file_safe(variant)}" if len(variants) > 1 else "", settings,
+                        seeds, last_step))
+    # The host's bins serve when they hold every figure's; otherwise (bins that are not whole
+    # numbers of theirs, or another run shown) the figures come from the rows.
+    if bins is not None and not all(
+            not seeds or bins.covers(variant, seeds[0], until, figure2_bin(bin_width, until))
+            for variant, _, _, seeds, last_step in figures
+            for until in (min(FIRST_STEPS, last_step), last_step)):
+        intrinsic = read_intrinsic(run_dir)
+    context["intrinsic"] = intrinsic
+
     os.makedirs(out_dir, exist_ok=True)
     plt.rcParams["svg.hashsalt"] = "imrl"  # stable element ids, so reruns give identical SVGs
     plt.rcParams["svg.fonttype"] = "none"  # text stays text: searchable and editable
-    seed_order = manifest_seeds(manifest)
     jobs = []
-    for variant in variants:
-        suffix = f"-{file_safe(variant)}" if len(variants) > 1 else ""
-        settings = variant_settings(manifest, variant)
-        trained, evaluated = context["intrinsic_of"](variant), context["evaluation_of"](variant)
-        appearing = ordered_unique(unique_in_order(trained["seed"])
-                                   + unique_in_order(evaluated["seed"]))
-        present = set(appearing)
-        seeds = [seed for seed in ordered_unique(seed_order + appearing) if seed in present]
-        steps_seen = [float(frame["step"].max()) for frame in (trained, evaluated) if len(frame)]
-        last_step = positive_number(settings.get("steps"), None) or \
-            max(steps_seen, default=FIRST_STEPS)
+    for variant, suffix, settings, seeds, last_step in figures:
         first_steps = min(FIRST_STEPS, last_step)
         jobs.append((draw_intrinsic, (context, variant, seeds, first_steps,
                                       f"fig2-intrinsic-first5000{suffix}",
@@ -544,8 +752,33 @@ def plot_run(run_dir, out_dir, bin_width):
                           f"fig3-steps-to-event{suffix}-phase-{file_safe(phase['name'])}",
                           {**phase, "first_step": first_step})))
             first_step += phase["steps"]
-        jobs.append((option_use.draw_figure, (run_dir, context, variant, f"fig4-option-use{suffix}")))
+        jobs.append((option_use.draw_figure, (context, variant, f"fig4-option-use{suffix}")))
     draw_all(jobs)
+
+
+def warm_up():
+    """Draws a small figure with text, markers and a legend into memory as PNG and SVG: the first
+    drawing loads fonts and fills caches (about a tenth of a second), which the figures drawn next,
+    in this process or in processes forked from it, then find ready."""
+    fig, ax = plt.subplots(figsize=(2.0, 1.5), layout="constrained")
+    style_axes(ax)
+    ax.plot([0, 1], [0, 1], marker="o", label="warm-up")
+    ax.set_title("warm-up\nwarm-up", fontsize=10.5)
+    place_legend(ax, [])
+    for extension in ("png", "svg"):
+        fig.savefig(io.BytesIO(), format=extension, dpi=PNG_DPI)
+    plt.close(fig)
+
+
+def wait_for_start():
+    """Prepares to draw (warm_up), then blocks until a line arrives on standard input; False when
+    the input ends first. Ctrl-C meanwhile is the host's (it stops the runs, then closes the
+    input), not this process's."""
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    warm_up()
+    started = sys.stdin.readline() != ""
+    signal.signal(signal.SIGINT, signal.default_int_handler)
+    return started
 
 
 def main(argv=None):
@@ -557,9 +790,14 @@ def main(argv=None):
     parser.add_argument("--bin", metavar="STEPS", type=float, default=250.0,
                         help="width of the bins of Figure 2's median over seeds (default: 250; "
                         f"a multiple of it for runs longer than {MAX_MEDIAN_BINS} bins)")
+    parser.add_argument("--start-on-stdin", action="store_true",
+                        help="load the libraries, then wait for a line on standard input before "
+                        "reading the run directory; end quietly if the input ends first")
     args = parser.parse_args(argv)
     if args.bin <= 0:
         parser.error("--bin must be positive")
+    if args.start_on_stdin and not wait_for_start():
+        return 0
     try:
         if not os.path.isdir(args.run_dir):
             raise input_error(f"missing run directory {args.run_dir}")

@@ -7,9 +7,11 @@ if(NOT IMRL_SYSTEM_PYTHON)
                   "and python3-numpy)")
 endif()
 
-foreach(group IN ITEMS figures errors internals)
+foreach(group IN ITEMS figures errors internals start_on_stdin host_data)
   add_test(NAME plot.${group}
            COMMAND ${IMRL_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/plot_test.py
                    ${PROJECT_SOURCE_DIR}/host/python/imrl_plot.py ${group}_test)
-  set_tests_properties(plot.${group} PROPERTIES TIMEOUT 300)
+  # host_data runs the host on the in-tree plugins alone.
+  set_tests_properties(plot.${group} PROPERTIES TIMEOUT 300
+                       ENVIRONMENT "IMRL_HOST=$<TARGET_FILE:imrl>;IMRL_PLUGIN_PATH=")
 endforeach()

@@ -3,8 +3,11 @@
 Usage: plot_test.py IMRL_PLOT_PY [unittest arguments, e.g. a test class name]
 """
 
+import contextlib
 import csv
+import gzip
 import importlib.util
+import io
 import json
 import os
 import subprocess
@@ -225,9 +228,8 @@ class errors_test(unittest.TestCase):
         self.assert_fails_with([f"missing {path}"])
 
     def test_missing_intrinsic_csv_is_named(self):
-        path = os.path.join(self.run_dir, "intrinsic.csv")
-        os.remove(path)
-        self.assert_fails_with([f"missing {path}"])
+        os.remove(os.path.join(self.run_dir, "intrinsic.csv"))
+        self.assert_fails_with([f"missing {os.path.join(self.run_dir, 'intrinsic.csv.gz')}"])
 
     def test_missing_manifest_is_named(self):
         path = os.path.join(self.run_dir, "manifest.resolved.json")
@@ -246,9 +248,125 @@ class errors_test(unittest.TestCase):
         self.assert_fails_with([f"{path}:3:", "steps is 'twelve'"])
 
 
+class start_on_stdin_test(unittest.TestCase):
+    """The form in which imrl run starts the script while the runs run."""
+
+    def setUp(self):
+        self.temporary = tempfile.TemporaryDirectory()
+        self.run_dir = os.path.join(self.temporary.name, "run")
+        make_run_dir(self.run_dir, ["base"], {"count": 1, "root": 3}, [0])
+
+    def tearDown(self):
+        self.temporary.cleanup()
+
+    def start(self, text):
+        return subprocess.run([sys.executable, SCRIPT, self.run_dir, "--start-on-stdin"], input=text,
+                              capture_output=True, text=True, check=False)
+
+    def test_an_input_that_ends_unread_ends_it_quietly_without_figures(self):
+        result = self.start("")
+        self.assertEqual((result.returncode, result.stdout, result.stderr), (0, "", ""))
+        self.assertFalse(os.path.exists(os.path.join(self.run_dir, "figures")))
+
+    def test_a_line_lets_it_draw(self):
+        result = self.start("begin\n")
+        self.assertEqual(result.returncode, 0, result.stderr)
+        self.assertEqual(sorted(result.stdout.splitlines()),
+                         sorted(os.path.join(self.run_dir, "figures", f"{stem}.{extension}")
+                                for stem in FIGURE_STEMS for extension in ("png", "svg")))
+
+
+class host_data_test(unittest.TestCase):
+    """intrinsic_bins.json, as the host writes it, against intrinsic.csv.gz: the numbers Figure 2
+    plots are the same from either. Needs IMRL_HOST, the imrl program."""
+
+    @classmethod
+    def setUpClass(cls):
+        cls.plot = load_plot_module()
+        cls.temporary = tempfile.TemporaryDirectory()
+        cls.run_dir = os.path.join(cls.temporary.name, "run")
+        manifest = os.path.join(os.path.dirname(os.path.abspath(__file__)), "data", "two-variants.json")
+        done = subprocess.run([os.environ["IMRL_HOST"], "run", manifest, "--out", cls.run_dir, "--no-plot"],
+                              capture_output=True, text=True, check=False)
+        if done.returncode != 0:
+            raise AssertionError(f"imrl run failed:\n{done.stdout}{done.stderr}")
+        cls.bins = cls.plot.intrinsic_bins.read(cls.run_dir)
+        cls.rows = cls.plot.read_intrinsic(cls.run_dir)
+
+    @classmethod
+    def tearDownClass(cls):
+        cls.temporary.cleanup()
+
+    def test_variants_events_seeds_and_last_steps_are_the_rows(self):
+        self.assertEqual(self.bins.variants, ["base", "slow-tau"])
+        self.assertEqual(self.bins.variants, self.rows.variants)
+        self.assertEqual(self.bins.events, self.rows.events)
+        for variant in self.bins.variants:
+            self.assertEqual(self.bins.seeds(variant), ["2", "0", "1"])
+            self.assertEqual(self.bins.seeds(variant), self.rows.seeds(variant))
+            self.assertEqual(self.bins.last_step(variant), self.rows.last_step(variant))
+
+    def test_figure_2s_points_and_medians_are_those_of_the_rows(self):
+        checked = 0
+        for variant in self.bins.variants:
+            seeds = self.bins.seeds(variant)
+            # The close-up's bins are the file's own; the whole run's 60,100 steps take bins of 500,
+            # two of the file's each, and a last bin of 100 steps.
+            for last_step, bin_width in ((5000, 250), (60100, 500)):
+                self.assertEqual(self.plot.figure2_bin(250.0, last_step), bin_width)
+                self.assertTrue(self.bins.covers(variant, seeds[0], last_step, bin_width))
+                self.assertEqual(self.bins.any_within(variant, last_step),
+                                 self.rows.any_within(variant, last_step))
+                for event in self.bins.events:
+                    with self.subTest(variant=variant, last_step=last_step, event=event):
+                        numpy.testing.assert_array_equal(
+                            self.bins.shown(variant, seeds[0], event, last_step),
+                            self.rows.shown(variant, seeds[0], event, last_step))
+                        ours = self.bins.means(variant, event, seeds, last_step, bin_width)
+                        theirs = self.rows.means(variant, event, seeds, last_step, bin_width)
+                        self.assertEqual(ours is None, theirs is None)
+                        if ours is None:
+                            continue
+                        self.assertEqual(ours.shape, theirs.shape)
+                        if bin_width == 250:  # the same sums in the same order: the same bits
+                            numpy.testing.assert_array_equal(ours, theirs)
+                        else:  # sums of sums: the same to rounding
+                            numpy.testing.assert_allclose(ours, theirs, rtol=1e-12)
+                        checked += 1
+        self.assertGreater(checked, 10)
+
+    def test_the_figures_read_the_bins_and_not_the_rows(self):
+        def unread(run_dir):
+            raise AssertionError("intrinsic.csv.gz was read")
+        read_intrinsic, self.plot.read_intrinsic = self.plot.read_intrinsic, unread
+        try:
+            with tempfile.TemporaryDirectory() as out, contextlib.redirect_stdout(io.StringIO()):
+                self.plot.plot_run(self.run_dir, out, 250.0)
+                self.assertIn("fig2-intrinsic-base.svg", os.listdir(out))
+        finally:
+            self.plot.read_intrinsic = read_intrinsic
+
+    def test_bins_that_are_not_whole_numbers_of_the_files_are_drawn_from_the_rows(self):
+        self.assertFalse(self.bins.covers("base", "2", 5000, 100))
+        read = []
+        read_intrinsic = self.plot.read_intrinsic
+        self.plot.read_intrinsic = lambda run_dir: read.append(run_dir) or read_intrinsic(run_dir)
+        try:
+            with tempfile.TemporaryDirectory() as out, contextlib.redirect_stdout(io.StringIO()):
+                self.plot.plot_run(self.run_dir, out, 100.0)
+        finally:
+            self.plot.read_intrinsic = read_intrinsic
+        self.assertEqual(read, [self.run_dir])
+
+
 def load_plot_module():
+    # Its figure 4 comes from the module beside it.
+    if os.path.dirname(SCRIPT) not in sys.path:
+        sys.path.insert(0, os.path.dirname(SCRIPT))
     spec = importlib.util.spec_from_file_location("imrl_plot", SCRIPT)
     module = importlib.util.module_from_spec(spec)
+    # Under its own name, as imrl_option_use imports it and the drawing processes find it.
+    sys.modules["imrl_plot"] = module
     spec.loader.exec_module(module)
     return module
 
@@ -293,9 +411,15 @@ class internals_test(unittest.TestCase):
         self.assertEqual(steps, [250.0, 500.0])
         numpy.testing.assert_allclose(quartiles, [[15, 20, 25], [55, 70, 85]])
 
+    def test_a_step_on_a_bins_end_belongs_to_that_bin(self):
+        # Step 250 is the 250th transition: it ends the first bin of 250, and 251 begins the next.
+        run = (numpy.array([250.0, 251.0, 500.0]), numpy.array([0.2, 0.4, 0.6]))
+        numpy.testing.assert_allclose(self.plot.bin_means([run], 250, 500), [[0.2, 0.5]])
+
     def test_the_plotted_numbers_are_those_of_the_csv_files(self):
-        # The figures read the files with pandas and group them with numpy; the same numbers come
-        # out of reading them row by row with the csv module, bit for bit.
+        # The figures read intrinsic.csv.gz with pandas and group it with numpy, and evaluation.csv
+        # with the csv module; the same numbers come out of reading them row by row with
+        # csv.DictReader, bit for bit.
         with tempfile.TemporaryDirectory() as temporary:
             run_dir = os.path.join(temporary, "run")
             make_run_dir(run_dir, ["base", "short"], {"count": 3, "root": 11}, [0, 1, 2])
@@ -325,15 +449,23 @@ class internals_test(unittest.TestCase):
                 evaluation = [{name: (row[name] if name in ("variant", "event", "seed")
                                       else float(row[name])) for name in row}
                               for row in csv.DictReader(f)]
-            frame = self.plot.read_frame(os.path.join(run_dir, "evaluation.csv"),
+            table = self.plot.read_table(os.path.join(run_dir, "evaluation.csv"),
                                          self.plot.EVALUATION_COLUMNS,
                                          {"step", "steps", "achieved"})
-            from_frame = self.plot.steps_to_event_quartiles(frame, 150)
-            from_rows = self.plot.steps_to_event_quartiles(evaluation, 150)
-            self.assertEqual(sorted(from_frame), sorted(from_rows))
-            for event, (steps, quartiles) in from_rows.items():
-                self.assertEqual(from_frame[event][0], steps)
-                self.assertEqual(from_frame[event][1].tolist(), quartiles.tolist())
+            self.assertEqual(table, evaluation)
+
+    def test_a_gzip_table_reads_as_its_text(self):
+        with tempfile.TemporaryDirectory() as temporary:
+            plain, packed = os.path.join(temporary, "t.csv"), os.path.join(temporary, "t.csv.gz")
+            write_csv(plain, ("variant", "seed", "step", "event", "reward"),
+                      [("base", 0, 5, "bell", 0.1), ("a,b", 1, 7, "light_on", 1.0)])
+            with open(plain, "rb") as source, gzip.open(packed, "wb") as target:
+                target.write(source.read())
+            self.assertEqual(self.plot.read_table(packed, self.plot.INTRINSIC_COLUMNS, {"step", "reward"}),
+                             self.plot.read_table(plain, self.plot.INTRINSIC_COLUMNS, {"step", "reward"}))
+            frame = self.plot.read_frame(packed, self.plot.INTRINSIC_COLUMNS, {"step", "reward"})
+            self.assertEqual(frame["variant"].tolist(), ["base", "a,b"])
+            self.assertEqual(frame["reward"].tolist(), [0.1, 1.0])
 
     def test_steps_axis_ends_on_the_horizon(self):
         numpy.testing.assert_allclose(self.plot.horizon_locator(150).tick_values(0, 150),
