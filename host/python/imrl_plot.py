@@ -273,6 +273,9 @@ def write_figure(fig, folder, stem):
             os.unlink(temporary)
             raise
         print(target)
+        # The layout the PNG's drawing found serves the SVG too: laying a figure out is about a
+        # quarter of drawing it.
+        fig.set_layout_engine("none")
     plt.close(fig)
 
 

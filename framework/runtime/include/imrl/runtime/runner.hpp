@@ -13,7 +13,7 @@
 
 namespace imrl::runtime {
 
-/// One salient-event occurrence during training (intrinsic.csv).
+/// One salient-event occurrence during training (intrinsic.csv.gz).
 struct intrinsic_row {
   std::int64_t step;  ///< training steps taken, this one included (1 for the first)
   event_id event;
