@@ -637,6 +637,15 @@ def draw_group(context, group, results, folder):
     plot.write_figure(fig, folder, f"compare-{group.key}")
 
 
+def estimate_and_draw(context, group, folder):
+    """The estimates of every metric of `group` (by metric key), its figure drawn."""
+    results = {item.key: estimate(group, item, baseline_of(context, group),
+                                  context["bootstrap_seed"], context["resamples"])
+               for item in group.metrics}
+    draw_group(context, group, {group.key: results}, folder)
+    return results
+
+
 def compare_run(run_dir, baseline, resamples, bootstrap_seed):
     manifest_path = os.path.join(run_dir, "manifest.resolved.json")
     summary_path = os.path.join(run_dir, "summary.json")
@@ -685,16 +694,16 @@ def compare_run(run_dir, baseline, resamples, bootstrap_seed):
         "resamples": resamples,
         "bootstrap_seed": bootstrap_seed,
     }
-    results = {group.key: {item.key: estimate(group, item, baseline_of(context, group),
-                                              bootstrap_seed, resamples)
-                           for item in group.metrics}
-               for group in groups}
-
     figures = os.path.join(run_dir, "figures")
     os.makedirs(figures, exist_ok=True)
     plt.rcParams["svg.hashsalt"] = "imrl"  # stable element ids, so reruns give identical SVGs
     plt.rcParams["svg.fonttype"] = "none"  # text stays text: searchable and editable
-    plot.draw_all([(draw_group, (context, group, results, figures)) for group in groups])
+    # Each group is estimated where its figure is drawn: the bootstrap is a third of the script's
+    # time, and every estimate has random streams of its own, so that where it is computed does
+    # not change it.
+    results = dict(zip((group.key for group in groups),
+                       plot.draw_all([(estimate_and_draw, (context, group, figures))
+                                      for group in groups])))
     drawn = {f"compare-{group.key}" for group in groups}
     sensitivity_section, sensitivity_json = sensitivity.report(context, groups, results, summary,
                                                                figures)

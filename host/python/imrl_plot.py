@@ -26,6 +26,7 @@ ends it quietly by closing its input when they fail).
 import argparse
 import contextlib
 import csv
+import gc
 import gzip
 import io
 import json
@@ -651,31 +652,37 @@ _figure_jobs = []
 
 
 def run_figure_job(index):
-    """Runs figure job `index` of _figure_jobs; returns what it printed."""
+    """Runs figure job `index` of _figure_jobs; returns what it printed and what it returned."""
     function, arguments = _figure_jobs[index]
     printed = io.StringIO()
     with contextlib.redirect_stdout(printed):
-        function(*arguments)
-    return printed.getvalue()
+        returned = function(*arguments)
+    return printed.getvalue(), returned
 
 
 def draw_all(jobs):
     """Runs each figure job (a function and its arguments) and prints what each printed, in the
     order of `jobs`: on up to DRAWING_PROCESSES forked processes when the machine has the cores,
-    so that the figures take the time of the longest rather than of all."""
+    so that the figures take the time of the longest rather than of all. Returns what each job
+    returned, in that order."""
     global _figure_jobs
     workers = min(len(jobs), DRAWING_PROCESSES, len(os.sched_getaffinity(0)))
     if workers <= 1:
-        for function, arguments in jobs:
-            function(*arguments)
-        return
+        return [function(*arguments) for function, arguments in jobs]
     _figure_jobs = jobs
+    returned = []
+    # The forked processes share the rows read so far with this one until they write to them;
+    # a garbage collection there would visit, and so copy, every one of them.
+    gc.freeze()
     try:
         with multiprocessing.get_context("fork").Pool(workers) as pool:
-            for printed in pool.imap(run_figure_job, range(len(jobs)), chunksize=1):
+            for printed, result in pool.imap(run_figure_job, range(len(jobs)), chunksize=1):
                 sys.stdout.write(printed)
+                returned.append(result)
     finally:
         _figure_jobs = []
+        gc.unfreeze()
+    return returned
 
 
 def plot_run(run_dir, out_dir, bin_width):
