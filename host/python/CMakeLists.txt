@@ -24,10 +24,10 @@ add_custom_target(imrl_compare_script ALL DEPENDS ${imrl_compare_built})
 add_dependencies(imrl_compare_script imrl_plot_script)
 install(PROGRAMS imrl_compare.py DESTINATION ${CMAKE_INSTALL_DATADIR}/imrl)
 
-# Modules the scripts import, beside them: imrl_option_use.py (option use from the learner's
-# reports, for both) and imrl_sensitivity.py (how a sweep's metrics move with its parameters, for
-# imrl_compare.py).
-foreach(module imrl_option_use imrl_sensitivity)
+# Modules the scripts import, beside them: imrl_results.py (the run directory's readers, for
+# all), imrl_option_use.py (option use from the learner's reports, for both) and
+# imrl_sensitivity.py (how a sweep's metrics move with its parameters, for imrl_compare.py).
+foreach(module imrl_results imrl_option_use imrl_sensitivity)
   set(module_source ${CMAKE_CURRENT_SOURCE_DIR}/${module}.py)
   set(module_built ${PROJECT_BINARY_DIR}/${CMAKE_INSTALL_DATADIR}/imrl/${module}.py)
   add_custom_command(OUTPUT ${module_built}
@@ -38,5 +38,5 @@ foreach(module imrl_option_use imrl_sensitivity)
   add_custom_target(${module}_script ALL DEPENDS ${module_built})
   install(FILES ${module}.py DESTINATION ${CMAKE_INSTALL_DATADIR}/imrl)
 endforeach()
-add_dependencies(imrl_plot_script imrl_option_use_script)
+add_dependencies(imrl_plot_script imrl_results_script imrl_option_use_script)
 add_dependencies(imrl_compare_script imrl_option_use_script imrl_sensitivity_script)

@@ -50,19 +50,20 @@ program with status 2 and a one-line message naming the file.
 import argparse
 import dataclasses
 import json
+import multiprocessing
 import os
 import sys
 import tempfile
 import zlib
 
-# The shared readers and figure writer live in imrl_plot.py, installed beside this script.
+import numpy as np
+
+# The readers (imrl_results.py) and the figure writer (imrl_plot.py) are installed beside this
+# script. imrl_plot, which loads matplotlib, is imported where the figures are drawn.
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-import imrl_plot as plot  # noqa: E402
+import imrl_results as run_files  # noqa: E402
 import imrl_option_use as option_use  # noqa: E402
 import imrl_sensitivity as sensitivity  # noqa: E402
-
-plt = plot.plt
-np = plot.np
 
 PROGRAM = "imrl_compare"
 INPUT_ERROR_STATUS = 2  # the host's status for bad input: the message says what is wrong
@@ -118,14 +119,14 @@ def variants_of(context, group):
 
 def read_json_object(path):
     if not os.path.isfile(path):
-        raise plot.input_error(f"missing {path}")
+        raise run_files.input_error(f"missing {path}")
     try:
         with open(path, encoding="utf-8") as stream:
             document = json.load(stream)
     except (OSError, ValueError) as error:
-        raise plot.input_error(f"{path}: cannot read: {error}") from error
+        raise run_files.input_error(f"{path}: cannot read: {error}") from error
     if not isinstance(document, dict):
-        raise plot.input_error(f"{path}: expected a JSON object")
+        raise run_files.input_error(f"{path}: expected a JSON object")
     return document
 
 
@@ -200,9 +201,9 @@ def ran_variants(manifest, summary, summary_path):
     its successful runs as summary.json lists them."""
     entries = summary.get("variants")
     if not isinstance(entries, dict):
-        raise plot.input_error(f"{summary_path}: expected an object \"variants\"")
+        raise run_files.input_error(f"{summary_path}: expected an object \"variants\"")
     seeds = {}
-    for name in plot.ordered_unique(plot.manifest_variants(manifest) + sorted(entries)):
+    for name in run_files.ordered_unique(run_files.manifest_variants(manifest) + sorted(entries)):
         entry = entries.get(name)
         if not isinstance(entry, dict) or not isinstance(entry.get("seeds"), list):
             continue
@@ -223,7 +224,7 @@ def choose_baseline(requested, manifest, variants, manifest_path):
     if named not in (None, ""):
         if named not in variants:
             where = "--baseline" if requested is not None else f"{manifest_path}: \"baseline\""
-            raise plot.input_error(f"{where} names '{named}', which is not a variant with a "
+            raise run_files.input_error(f"{where} names '{named}', which is not a variant with a "
                                    f"successful run (variants: {', '.join(variants) or 'none'})")
         return named
     return "base" if "base" in variants else next(iter(variants))
@@ -249,13 +250,13 @@ def acquisition_group(summary, summary_path, seeds, steps, events, phase=None):
                 continue
             per_seed = object_at(entry, "acquisition_step").get("per_seed")
             if not isinstance(per_seed, list) or len(per_seed) != len(variant_seeds):
-                raise plot.input_error(f"{summary_path}: variant {variant}, event {event}: "
+                raise run_files.input_error(f"{summary_path}: variant {variant}, event {event}: "
                                        "per_seed does not match the variant's seeds")
             values[variant] = [(str(seed), float(steps[variant]) if step is None else float(step))
                                for seed, step in zip(variant_seeds, per_seed)]
             censored[variant] = sum(step is None for step in per_seed)
         if values:
-            metrics.append(metric(event, plot.event_label(event), values, censored))
+            metrics.append(metric(event, run_files.event_label(event), values, censored))
     span = "run" if phase is None else "phase"
     lengths = sorted(set(steps.values()))
     length = f"{lengths[0]:,} steps" if len(lengths) == 1 else f"its variant's number of steps in the {span}"
@@ -263,7 +264,7 @@ def acquisition_group(summary, summary_path, seeds, steps, events, phase=None):
     scope = "" if phase is None else (f"Over the evaluations of phase {phase} alone, counted from the "
                                       f"phase's first step. ")
     return metric_group(
-        "acquisition-step" if phase is None else f"phase-{plot.file_safe(phase)}-acquisition-step",
+        "acquisition-step" if phase is None else f"phase-{run_files.file_safe(phase)}-acquisition-step",
         "Acquisition step" if phase is None else f"Phase {phase}: acquisition step", "training steps", "lower",
         f"{scope}The acquisition step of an event is the first evaluation from which the event is "
         f"achieved in at least {needed} of {window} evaluations (summary.json). A seed that never "
@@ -287,7 +288,7 @@ def achievement_group(evaluation, seeds, events):
             if per_seed:
                 values[variant] = per_seed
         if values:
-            metrics.append(metric(event, plot.event_label(event), values))
+            metrics.append(metric(event, run_files.event_label(event), values))
     return metric_group(
         "achievement-rate", "Final achievement rate", "share of evaluations", "higher",
         f"The final achievement rate of an event is the share of a seed's last "
@@ -353,8 +354,8 @@ def occupancy_groups(occupancy, seeds):
     """One group per feature of occupancy.csv, one metric per value the feature takes."""
     by_run = group_rows(occupancy, "variant", "seed", "feature")
     groups = []
-    for feature in plot.ordered_unique(row["feature"] for row in occupancy):
-        levels = numeric_order(plot.ordered_unique(row["value"] for row in occupancy
+    for feature in run_files.ordered_unique(row["feature"] for row in occupancy):
+        levels = numeric_order(run_files.ordered_unique(row["value"] for row in occupancy
                                                    if row["feature"] == feature))
         shares = {}
         for variant, variant_seeds in seeds.items():
@@ -371,7 +372,7 @@ def occupancy_groups(occupancy, seeds):
                            for variant, runs in shares.items()})
                    for level in levels]
         groups.append(metric_group(
-            f"occupancy-{plot.file_safe(feature)}", f"Share of late steps by {feature}",
+            f"occupancy-{run_files.file_safe(feature)}", f"Share of late steps by {feature}",
             "share of late steps", None,
             f"The share of a seed's late steps (the late part of the run as occupancy.csv "
             f"records it) spent with {feature} at each value: its steps at the value divided by "
@@ -389,9 +390,9 @@ def phase_groups(summary, summary_path, seeds, baseline, manifest):
     phases_of = {variant: object_at(summary["variants"][variant], "phases") for variant in seeds}
     # In the order the manifest lists them (summary.json's objects are sorted by name).
     listed = [phase.get("name") for variant in seeds
-              for phase in plot.variant_settings(manifest, variant).get("phases") or []
+              for phase in run_files.variant_settings(manifest, variant).get("phases") or []
               if isinstance(phase, dict)]
-    names = [name for name in plot.ordered_unique(listed + [name for variant in seeds for name in phases_of[variant]])
+    names = [name for name in run_files.ordered_unique(listed + [name for variant in seeds for name in phases_of[variant]])
              if any(name in phases_of[variant] for variant in seeds)]
     groups = []
     for name in names:
@@ -400,14 +401,14 @@ def phase_groups(summary, summary_path, seeds, baseline, manifest):
         phase = {variant: phases_of[variant][name] for variant in having}
         steps = {variant: positive_int(phase[variant].get("steps")) for variant in having}
         if None in steps.values():
-            raise plot.input_error(f"{summary_path}: phase {name} has no positive \"steps\"")
+            raise run_files.input_error(f"{summary_path}: phase {name} has no positive \"steps\"")
         common = {"variants": list(having), "baseline": baseline if baseline in having else next(iter(having))}
         events = {variant: object_at(phase[variant], "events") for variant in having}
         if any(object_at(entry, "final").get("evaluations_per_seed")
                for entries in events.values() for entry in entries.values() if isinstance(entry, dict)):
             # (A phase without evaluations has nothing to acquire.)
             acquisition = acquisition_group(summary, summary_path, having, steps,
-                                            plot.ordered_unique([e for entries in events.values() for e in entries]),
+                                            run_files.ordered_unique([e for entries in events.values() for e in entries]),
                                             phase=name)
             groups.append(dataclasses.replace(acquisition, **common))
         first, first_censored, late = {}, {}, {}
@@ -417,7 +418,7 @@ def phase_groups(summary, summary_path, seeds, baseline, manifest):
             rates = object_at(extrinsic, "late_reward_per_1000_steps").get("per_seed")
             if not isinstance(per_seed, list) or not isinstance(rates, list) \
                     or len(per_seed) != len(variant_seeds) or len(rates) != len(variant_seeds):
-                raise plot.input_error(f"{summary_path}: variant {variant}, phase {name}: the extrinsic "
+                raise run_files.input_error(f"{summary_path}: variant {variant}, phase {name}: the extrinsic "
                                        "reward's per_seed does not match the variant's seeds")
             first[variant] = [(str(seed), float(steps[variant]) if step is None else float(step))
                               for seed, step in zip(variant_seeds, per_seed)]
@@ -425,7 +426,7 @@ def phase_groups(summary, summary_path, seeds, baseline, manifest):
             late[variant] = [(str(seed), float(rate)) for seed, rate in zip(variant_seeds, rates)]
         if any(first_censored[variant] < len(having[variant]) for variant in having):
             groups.append(metric_group(
-                f"phase-{plot.file_safe(name)}-first-reward", f"Phase {name}: first extrinsic reward",
+                f"phase-{run_files.file_safe(name)}-first-reward", f"Phase {name}: first extrinsic reward",
                 "training steps", "lower",
                 f"The steps into phase {name} up to the first step whose extrinsic reward (the "
                 "world's, or the phase's task's) is positive (summary.json). A seed that never earns "
@@ -435,7 +436,7 @@ def phase_groups(summary, summary_path, seeds, baseline, manifest):
         if not any(value != 0 for runs in late.values() for _, value in runs):
             continue  # a phase without extrinsic reward, such as play in the dark
         groups.append(metric_group(
-            f"phase-{plot.file_safe(name)}-late-reward", f"Phase {name}: late extrinsic reward",
+            f"phase-{run_files.file_safe(name)}-late-reward", f"Phase {name}: late extrinsic reward",
             f"reward per {RETURN_PER_STEPS:,} steps", "higher",
             f"The extrinsic reward of the last tenth of phase {name}, per {RETURN_PER_STEPS:,} steps "
             "(summary.json). Higher is better.",
@@ -582,7 +583,7 @@ def write_text(path, text):
                                          suffix=".tmp")
     try:
         with os.fdopen(handle, "w", encoding="utf-8") as stream:
-            os.fchmod(stream.fileno(), 0o666 & ~plot.FILE_MODE_MASK)
+            os.fchmod(stream.fileno(), 0o666 & ~run_files.FILE_MODE_MASK)
             stream.write(text)
         os.replace(temporary, path)
     except BaseException:
@@ -593,6 +594,8 @@ def write_text(path, text):
 
 def draw_group(context, group, results, folder):
     """The IQM of every variant with its interval, one cluster of variants per metric."""
+    import imrl_plot as plot
+    plt = plot.plt
     variants = variants_of(context, group)
     clusters = len(group.metrics)
     width = min(18.0, max(6.5, 4.5 + 0.6 * clusters + 0.22 * clusters * len(variants)))
@@ -646,34 +649,35 @@ def estimate_and_draw(context, group, folder):
     return results
 
 
-def compare_run(run_dir, baseline, resamples, bootstrap_seed):
+def prepare(run_dir, baseline, resamples, bootstrap_seed):
+    """The comparison's context, metric groups and summary.json, from the run directory's files."""
     manifest_path = os.path.join(run_dir, "manifest.resolved.json")
     summary_path = os.path.join(run_dir, "summary.json")
-    manifest = plot.read_manifest(run_dir)
+    manifest = run_files.read_manifest(run_dir)
     summary = read_json_object(summary_path)
-    evaluation = plot.read_table(os.path.join(run_dir, "evaluation.csv"),
-                                 plot.EVALUATION_COLUMNS, {"step", "steps", "achieved"})
-    episodes = plot.read_table(os.path.join(run_dir, "episodes.csv"), EPISODE_COLUMNS,
+    evaluation = run_files.read_table(os.path.join(run_dir, "evaluation.csv"),
+                                 run_files.EVALUATION_COLUMNS, {"step", "steps", "achieved"})
+    episodes = run_files.read_table(os.path.join(run_dir, "episodes.csv"), EPISODE_COLUMNS,
                                {"start_step", "steps", "return_ext"})
     occupancy_path = os.path.join(run_dir, "occupancy.csv")
-    occupancy = plot.read_table(occupancy_path, OCCUPANCY_COLUMNS, {"steps"}) \
+    occupancy = run_files.read_table(occupancy_path, OCCUPANCY_COLUMNS, {"steps"}) \
         if os.path.exists(occupancy_path) else []
 
     seeds = ran_variants(manifest, summary, summary_path)
     if not seeds:
-        raise plot.input_error(f"{summary_path}: no variant has a successful run")
+        raise run_files.input_error(f"{summary_path}: no variant has a successful run")
     steps = {}
     for variant in seeds:
         steps[variant] = positive_int(summary["variants"][variant].get("steps")) \
-            or positive_int(plot.variant_settings(manifest, variant).get("steps")) \
+            or positive_int(run_files.variant_settings(manifest, variant).get("steps")) \
             or positive_int(summary.get("steps"))
         if steps[variant] is None:
-            raise plot.input_error(f"{manifest_path}: variant {variant} has no positive "
+            raise run_files.input_error(f"{manifest_path}: variant {variant} has no positive "
                                    "\"steps\"")
     summary_events = [event for variant in seeds
                       for event in object_at(summary["variants"][variant], "events")]
     # The host writes evaluation rows in catalogue order; summary.json sorts the events by name.
-    events = plot.ordered_unique([row["event"] for row in evaluation] + summary_events)
+    events = run_files.ordered_unique([row["event"] for row in evaluation] + summary_events)
     late = late_episodes(episodes, seeds, steps)
     # Without evaluations (evaluation disabled) there is nothing to acquire or achieve, and in a
     # world without extrinsic reward every return is zero: such groups would only say so at length.
@@ -694,6 +698,22 @@ def compare_run(run_dir, baseline, resamples, bootstrap_seed):
         "resamples": resamples,
         "bootstrap_seed": bootstrap_seed,
     }
+    return context, groups, summary
+
+
+def compare_run(run_dir, baseline, resamples, bootstrap_seed):
+    arguments = (run_dir, baseline, resamples, bootstrap_seed)
+    if "imrl_plot" in sys.modules:  # loaded already (--start-on-stdin)
+        context, groups, summary = prepare(*arguments)
+    else:
+        # Reading the files and loading matplotlib take about half a second each: the files are
+        # read in a forked process meanwhile.
+        with multiprocessing.get_context("fork").Pool(1) as pool:
+            pending = pool.apply_async(prepare, arguments)
+            import imrl_plot  # noqa: F401
+            context, groups, summary = pending.get()
+    import imrl_plot as plot
+    plt = plot.plt
     figures = os.path.join(run_dir, "figures")
     os.makedirs(figures, exist_ok=True)
     plt.rcParams["svg.hashsalt"] = "imrl"  # stable element ids, so reruns give identical SVGs
@@ -741,13 +761,15 @@ def main(argv=None):
         parser.error("--resamples must be positive")
     if args.bootstrap_seed < 0:
         parser.error("--bootstrap-seed must not be negative")
-    if args.start_on_stdin and not plot.wait_for_start():
-        return 0
+    if args.start_on_stdin:
+        import imrl_plot as plot
+        if not plot.wait_for_start():
+            return 0
     try:
         if not os.path.isdir(args.run_dir):
-            raise plot.input_error(f"missing run directory {args.run_dir}")
+            raise run_files.input_error(f"missing run directory {args.run_dir}")
         compare_run(args.run_dir, args.baseline, args.resamples, args.bootstrap_seed)
-    except plot.input_error as error:
+    except run_files.input_error as error:
         print(f"{PROGRAM}: {error}", file=sys.stderr)
         return INPUT_ERROR_STATUS
     return 0

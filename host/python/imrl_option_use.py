@@ -14,10 +14,9 @@ A run directory without learner_options.csv (a learner without options) has neit
 
 import os
 
-import imrl_plot as plot
+import numpy as np
 
-plt = plot.plt
-np = plot.np
+import imrl_results as run_files
 
 SCALAR_COLUMNS = ("variant", "seed", "step", "steps", "decisions")
 OPTION_COLUMNS = ("variant", "seed", "step", "event", "invocations", "steps_executed")
@@ -32,13 +31,13 @@ def read_reports(run_dir):
     # The runs of other learners (another variant's) leave these columns empty: they have no
     # options.
     scalars = []
-    for row in plot.read_table(scalars_path, SCALAR_COLUMNS, {"step"}):
+    for row in run_files.read_table(scalars_path, SCALAR_COLUMNS, {"step"}):
         try:
             row["steps"], row["decisions"] = float(row["steps"]), float(row["decisions"])
         except ValueError:
             continue
         scalars.append(row)
-    options = plot.read_table(options_path, OPTION_COLUMNS, {"step", "invocations", "steps_executed"})
+    options = run_files.read_table(options_path, OPTION_COLUMNS, {"step", "invocations", "steps_executed"})
     return scalars, options
 
 
@@ -79,16 +78,18 @@ def shares_over_time(scalars, options, variant):
 def draw_figure(context, variant, stem):
     """Figure 4 for one variant, when the run directory has option reports (context's
     "option_reports", from read_reports); returns whether it was drawn."""
+    import imrl_plot as plot
+    plt = plot.plt
     reports = context["option_reports"]
     if reports is None:
         return False
     scalars, options = reports
     by_event = shares_over_time(scalars, options, variant)
-    seeds = plot.ordered_unique(row["seed"] for row in scalars if row["variant"] == variant)
+    seeds = run_files.ordered_unique(row["seed"] for row in scalars if row["variant"] == variant)
     fig, axes = plt.subplots(1, 2, figsize=(13.0, 4.8), layout="constrained", sharex=True)
     titles = ("share of behaviour decisions that chose the option",
               "share of training steps taken inside the option")
-    events = plot.ordered_unique(context["events"] + list(by_event))
+    events = run_files.ordered_unique(context["events"] + list(by_event))
     for panel, (ax, title) in enumerate(zip(axes, titles)):
         plot.style_axes(ax)
         ax.set_title(title, fontsize=10)
@@ -108,7 +109,7 @@ def draw_figure(context, variant, stem):
             ax.fill_between(steps, quartiles[0], quartiles[2], color=colour, alpha=0.18,
                             linewidth=0)
             ax.plot(steps, quartiles[1], color=colour, linewidth=1.5,
-                    label=plot.event_label(event))
+                    label=run_files.event_label(event))
         top = max([1e-3] + [np.nanmax(np.nanpercentile((c, s)[panel], 75, axis=0))
                             for _, c, s in by_event.values()
                             if not np.all(np.isnan((c, s)[panel]))])
@@ -138,7 +139,7 @@ def compare_group(run_dir, seeds, metric, metric_group):
         key = (row["variant"], row["seed"])
         if key in last and row["step"] == last[key]["step"]:
             final[(row["variant"], row["seed"], row["event"])] = row
-    events = plot.ordered_unique(row["event"] for row in options)
+    events = run_files.ordered_unique(row["event"] for row in options)
     metrics = []
     for event in events:
         for kind, label, column, total in (
@@ -156,7 +157,7 @@ def compare_group(run_dir, seeds, metric, metric_group):
                 if per_seed:
                     values[variant] = per_seed
             if values:
-                metrics.append(metric(f"{event}-{kind}", f"{plot.event_label(event)}: {label}",
+                metrics.append(metric(f"{event}-{kind}", f"{run_files.event_label(event)}: {label}",
                                       values))
     return metric_group(
         "option-use", "Option use", "share", None,

@@ -19,11 +19,10 @@ comparison, this module gives:
 import json
 import os
 
-import imrl_compare as compare
-import imrl_plot as plot
+import numpy as np
 
-plt = plot.plt
-np = plot.np
+import imrl_compare as compare
+import imrl_results as run_files
 
 FIGURE_PREFIX = "sensitivity-"
 
@@ -121,7 +120,7 @@ def analyse(context, groups, results, summary):
 
 def figure_stem(analysis, group, analyses):
     alone = len(analyses) == 1 and analysis["over"] == "base"
-    return FIGURE_PREFIX + group.key + ("" if alone else f"-{plot.file_safe(analysis['over'])}")
+    return FIGURE_PREFIX + group.key + ("" if alone else f"-{run_files.file_safe(analysis['over'])}")
 
 
 def cell(estimate, decimals):
@@ -210,6 +209,8 @@ def draw(context, groups, results, analyses, folder):
     """One figure per metric group and variant swept over: a row of panels per metric, a column
     per swept parameter; each panel the IQM and its interval against the parameter's values, one
     line per value of the other parameters. Returns the stems written."""
+    import imrl_plot as plot
+    plt = plot.plt
     drawn = set()
     for analysis in analyses:
         pointers = analysis["parameters"]
@@ -238,6 +239,7 @@ def draw(context, groups, results, analyses, folder):
 
 
 def draw_panel(ax, pointer, pointers, points, estimates):
+    import imrl_plot as plot
     others = [other for other in pointers if other != pointer]
     values = distinct_values(points, pointer)
     lines = {}

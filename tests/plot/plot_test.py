@@ -375,6 +375,7 @@ class internals_test(unittest.TestCase):
     @classmethod
     def setUpClass(cls):
         cls.plot = load_plot_module()
+        cls.results = importlib.import_module("imrl_results")
 
     def test_binned_median_takes_each_seeds_bin_mean_then_the_median_over_seeds(self):
         # Bins of 250 up to step 1000: seed a has means 0.75 (steps 10, 20) and 0.2 (260); seed b
@@ -479,7 +480,7 @@ class internals_test(unittest.TestCase):
                   "tags": ["example", "sample"], "content": "This will be unchanged"}
         patch = {"title": "Hello!", "phoneNumber": "+01-123-456-7890",
                  "author": {"familyName": None}, "tags": ["example"]}
-        self.assertEqual(self.plot.merge_patch(target, patch),
+        self.assertEqual(self.results.merge_patch(target, patch),
                          {"title": "Hello!", "author": {"givenName": "John"},
                           "tags": ["example"], "content": "This will be unchanged",
                           "phoneNumber": "+01-123-456-7890"})
