@@ -464,16 +464,15 @@ def draw_steps_to_event(context, variant, settings, stem, phase=None):
     write_figure(fig, context["out"], stem)
 
 
-# Figures are drawn by this many processes at most: drawing is most of the scripts' time, and
-# each figure is drawn on its own.
+# Figures are drawn by this many processes at most, this one included: drawing is most of the
+# scripts' time, and each figure is drawn on its own.
 DRAWING_PROCESSES = 2
-# The figure jobs of draw_all, which the forked drawing processes inherit.
-_figure_jobs = []
 
 
-def run_figure_job(index):
-    """Runs figure job `index` of _figure_jobs; returns what it printed and what it returned."""
-    function, arguments = _figure_jobs[index]
+def run_figure_job(job):
+    """Runs figure job `job` (a function and its arguments); returns what it printed and what it
+    returned."""
+    function, arguments = job
     printed = io.StringIO()
     with contextlib.redirect_stdout(printed):
         returned = function(*arguments)
@@ -482,26 +481,58 @@ def run_figure_job(index):
 
 def draw_all(jobs):
     """Runs each figure job (a function and its arguments) and prints what each printed, in the
-    order of `jobs`: on up to DRAWING_PROCESSES forked processes when the machine has the cores,
-    so that the figures take the time of the longest rather than of all. Returns what each job
-    returned, in that order."""
-    global _figure_jobs
+    order of `jobs`: in this process and up to DRAWING_PROCESSES - 1 forked ones when the machine
+    has the cores, each taking the next job not yet taken, so that the figures take the time of
+    the longest rather than of all. Returns what each job returned, in that order. This process
+    draws too: a forked one loads its fonts anew (matplotlib does not share them across a fork),
+    about a fifth of a second, which one process fewer saves."""
     workers = min(len(jobs), DRAWING_PROCESSES, len(os.sched_getaffinity(0)))
     if workers <= 1:
         return [function(*arguments) for function, arguments in jobs]
-    _figure_jobs = jobs
-    returned = []
+    processes = multiprocessing.get_context("fork")
+    next_job = processes.Value("i", 0)
+    finished = processes.SimpleQueue()
+
+    def take():
+        with next_job.get_lock():
+            index = next_job.value
+            next_job.value += 1
+        return index
+
+    def helper():
+        while (index := take()) < len(jobs):
+            try:
+                finished.put((index, run_figure_job(jobs[index]), None))
+            except BaseException as error:  # said by this process's parent, which stops
+                finished.put((index, None, f"{type(error).__name__}: {error}"))
+                return
+
     # The forked processes share the rows read so far with this one until they write to them;
     # a garbage collection there would visit, and so copy, every one of them.
     gc.freeze()
+    helpers = [processes.Process(target=helper) for _ in range(workers - 1)]
+    for process in helpers:
+        process.start()
+    done = {}
     try:
-        with multiprocessing.get_context("fork").Pool(workers) as pool:
-            for printed, result in pool.imap(run_figure_job, range(len(jobs)), chunksize=1):
-                sys.stdout.write(printed)
-                returned.append(result)
+        while (index := take()) < len(jobs):
+            done[index] = run_figure_job(jobs[index])
+        while len(done) < len(jobs):
+            index, outcome, failure = finished.get()
+            if failure is not None:
+                raise RuntimeError(f"a drawing process failed: {failure}")
+            done[index] = outcome
     finally:
-        _figure_jobs = []
+        for process in helpers:
+            if len(done) < len(jobs):
+                process.terminate()
+            process.join()
         gc.unfreeze()
+    returned = []
+    for index in range(len(jobs)):
+        printed, result = done[index]
+        sys.stdout.write(printed)
+        returned.append(result)
     return returned
 
 

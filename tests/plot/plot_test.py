@@ -455,6 +455,25 @@ class internals_test(unittest.TestCase):
                                          {"step", "steps", "achieved"})
             self.assertEqual(table, evaluation)
 
+    def test_draw_all_prints_and_returns_in_the_order_of_the_jobs(self):
+        def job(index):
+            print(f"job {index}")
+            return index * index
+        printed = io.StringIO()
+        with contextlib.redirect_stdout(printed):
+            returned = self.plot.draw_all([(job, (index,)) for index in range(7)])
+        self.assertEqual(returned, [index * index for index in range(7)])
+        self.assertEqual(printed.getvalue(), "".join(f"job {index}\n" for index in range(7)))
+
+    def test_draw_all_stops_on_a_failed_job(self):
+        def job(index):
+            if index == 3:
+                raise ValueError("no figure 3")
+            return index
+        # Whichever process took job 3 fails the whole; the drawing processes are stopped.
+        with self.assertRaisesRegex((ValueError, RuntimeError), "no figure 3"):
+            self.plot.draw_all([(job, (index,)) for index in range(6)])
+
     def test_a_gzip_table_reads_as_its_text(self):
         with tempfile.TemporaryDirectory() as temporary:
             plain, packed = os.path.join(temporary, "t.csv"), os.path.join(temporary, "t.csv.gz")
