@@ -28,3 +28,11 @@ if(IMRL_BUILD_TESTS AND IMRL_WITH_PYTHON AND NOT CMAKE_CXX_FLAGS MATCHES "-fsani
   set_tests_properties(bench.python_smoke PROPERTIES TIMEOUT 120
                        ENVIRONMENT "PYTHONPATH=${PROJECT_BINARY_DIR}/python;IMRL_PLUGIN_PATH=")
 endif()
+
+# The results pipeline's benchmark (pipeline_bench.py: imrl run with its figures, imrl compare),
+# smoke-tested the same way with Debian's python3, which the figure scripts run on.
+if(IMRL_BUILD_TESTS AND EXISTS /usr/bin/python3)
+  add_test(NAME bench.pipeline_smoke COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/pipeline_bench.py
+                                             ${PROJECT_BINARY_DIR} --smoke)
+  set_tests_properties(bench.pipeline_smoke PROPERTIES TIMEOUT 300)
+endif()
