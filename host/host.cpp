@@ -81,13 +81,19 @@ started_script::~started_script() {
   if (input_ != nullptr) ::pclose(input_); // end of input: the script ends without a word
 }
 
-int started_script::begin_and_wait() {
-  if (input_ == nullptr) return -1;
+void started_script::begin() {
+  if (input_ == nullptr || begun_) return;
+  begun_ = true;
   // A script that has died already must not take the host with it (SIGPIPE): its status says it.
   const auto previous = std::signal(SIGPIPE, SIG_IGN);
   std::fputs("begin\n", input_);
   std::fflush(input_);
   std::signal(SIGPIPE, previous);
+}
+
+int started_script::begin_and_wait() {
+  if (input_ == nullptr) return -1;
+  begin();
   const int status = ::pclose(input_);
   input_ = nullptr;
   return status;
@@ -130,7 +136,10 @@ int draw_figures(const fs::path& run_dir, started_script* ahead) {
 
 int write_results(const runtime::manifest& m, const std::vector<runtime::run_result>& results,
                   const runtime::provenance_info& info, result_scripts& scripts) {
-  runtime::write_run_directory(m.output, m, results, info);
+  // The figures are drawn while the files they do not read are written.
+  runtime::write_run_directory(m.output, m, results, info, [&scripts] {
+    if (scripts.figures) scripts.figures->begin();
+  });
   int plotted = scripts.plot() ? draw_figures(m.output, scripts.figures.get()) : exit_ok;
   // With variants, their comparison over seeds follows the figures; without plotting, neither.
   if (plotted == exit_ok && scripts.comparison) plotted = compare_variants(m.output, "", scripts.comparison.get());

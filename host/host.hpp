@@ -70,8 +70,8 @@ command_action add_submit_command(CLI::App& app);
 
 /// One of the host's Python scripts (imrl_plot.py, imrl_compare.py), started ahead of its work
 /// with --start-on-stdin: it loads its libraries, about half a second of the interpreter's time,
-/// while the runs run, and reads the run directory once begin_and_wait() lets it. Destroyed
-/// without that, it ends without doing anything.
+/// while the runs run, and reads the run directory once begin() lets it. Destroyed without that,
+/// it ends without doing anything.
 class started_script {
 public:
   /// Starts `command` (a shell command line) with --start-on-stdin appended.
@@ -79,12 +79,15 @@ public:
   started_script(const started_script&) = delete;
   started_script& operator=(const started_script&) = delete;
   ~started_script();
-  /// Lets the script begin and waits for it to end: its status as std::system gives it (-1 when
-  /// it could not be started).
+  /// Lets the script begin, once its input files are written; it runs meanwhile.
+  void begin();
+  /// Lets the script begin (when begin() has not) and waits for it to end: its status as
+  /// std::system gives it (-1 when it could not be started).
   int begin_and_wait();
 
 private:
   std::FILE* input_ = nullptr;
+  bool begun_ = false;
 };
 
 /// The shell commands that draw a run directory's figures and compare its variants.

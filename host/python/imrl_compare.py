@@ -720,10 +720,11 @@ def compare_run(run_dir, baseline, resamples, bootstrap_seed):
     plt.rcParams["svg.fonttype"] = "none"  # text stays text: searchable and editable
     # Each group is estimated where its figure is drawn: the bootstrap is a third of the script's
     # time, and every estimate has random streams of its own, so that where it is computed does
-    # not change it.
+    # not change it. Both grow with the group's metrics, the costliest first.
     results = dict(zip((group.key for group in groups),
                        plot.draw_all([(estimate_and_draw, (context, group, figures))
-                                      for group in groups])))
+                                      for group in groups],
+                                     [len(group.metrics) for group in groups])))
     drawn = {f"compare-{group.key}" for group in groups}
     sensitivity_section, sensitivity_json = sensitivity.report(context, groups, results, summary,
                                                                figures)
@@ -772,8 +773,17 @@ def main(argv=None):
     except run_files.input_error as error:
         print(f"{PROGRAM}: {error}", file=sys.stderr)
         return INPUT_ERROR_STATUS
+    finally:
+        if args.start_on_stdin:
+            import imrl_plot as plot
+            plot.end_partner()
     return 0
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    status = main()
+    # Every file is written and closed: the interpreter's teardown of matplotlib's objects (about
+    # a tenth of a second) is skipped.
+    sys.stdout.flush()
+    sys.stderr.flush()
+    os._exit(status)

@@ -479,61 +479,122 @@ def run_figure_job(job):
     return printed.getvalue(), returned
 
 
-def draw_all(jobs):
+def draw_all(jobs, costs=None):
     """Runs each figure job (a function and its arguments) and prints what each printed, in the
-    order of `jobs`: in this process and up to DRAWING_PROCESSES - 1 forked ones when the machine
-    has the cores, each taking the next job not yet taken, so that the figures take the time of
-    the longest rather than of all. Returns what each job returned, in that order. This process
-    draws too: a forked one loads its fonts anew (matplotlib does not share them across a fork),
-    about a fifth of a second, which one process fewer saves."""
+    order of `jobs`: in this process and up to DRAWING_PROCESSES - 1 others when the machine has
+    the cores, each taking the next job not yet taken, the costliest first (by `costs`, one
+    number per job, when given), so that the figures take the time of the longest rather than of
+    all. The other is the partner forked ahead (wait_for_start) or else one
+    forked now. Returns what each job returned, in that order. This process draws too: a forked one
+    loads its fonts anew (matplotlib does not share them across a fork), about a fifth of a second,
+    which one process fewer saves."""
+    global _partner
+    partner, _partner = _partner, None
+    if partner is not None:
+        return partner.share(jobs, costs)
     workers = min(len(jobs), DRAWING_PROCESSES, len(os.sched_getaffinity(0)))
     if workers <= 1:
         return [function(*arguments) for function, arguments in jobs]
-    processes = multiprocessing.get_context("fork")
-    next_job = processes.Value("i", 0)
-    finished = processes.SimpleQueue()
+    # The forked process shares the rows read so far with this one until it writes to them; a
+    # garbage collection there would visit, and so copy, every one of them.
+    gc.freeze()
+    try:
+        return drawing_partner.fork(warm=False).share(jobs, costs)
+    finally:
+        gc.unfreeze()
 
-    def take():
-        with next_job.get_lock():
-            index = next_job.value
-            next_job.value += 1
+
+class drawing_partner:
+    """A second process that draws figures beside this one: both take the next job of the same
+    list (the same files give the same list) from a shared counter; the partner sends back what
+    each of its jobs printed and returned, and ends with the list."""
+
+    def __init__(self, counter, connection, pid, role):
+        self.counter, self.connection, self.pid, self.role = counter, connection, pid, role
+        self.go = None  # a partner forked ahead: the pipe through which release() lets it begin
+
+    @staticmethod
+    def fork(warm):
+        """Forks the partner; in the partner, returns its own side. With `warm`, the partner first
+        draws the warm-up figure, for its fonts."""
+        processes = multiprocessing.get_context("fork")
+        counter = processes.Value("i", 0)
+        receiving, sending = processes.Pipe(duplex=False)
+        pid = os.fork()
+        if pid == 0:
+            receiving.close()
+            # The partner says nothing: what its figures print goes back to this process, and
+            # this process reports any failure.
+            silent = os.open(os.devnull, os.O_WRONLY)
+            os.dup2(silent, 1)
+            os.dup2(silent, 2)
+            if warm:
+                warm_up()
+            return drawing_partner(counter, sending, 0, "partner")
+        sending.close()
+        return drawing_partner(counter, receiving, pid, "leader")
+
+    def take(self):
+        with self.counter.get_lock():
+            index = self.counter.value
+            self.counter.value += 1
         return index
 
-    def helper():
-        while (index := take()) < len(jobs):
-            try:
-                finished.put((index, run_figure_job(jobs[index]), None))
-            except BaseException as error:  # said by this process's parent, which stops
-                finished.put((index, None, f"{type(error).__name__}: {error}"))
-                return
-
-    # The forked processes share the rows read so far with this one until they write to them;
-    # a garbage collection there would visit, and so copy, every one of them.
-    gc.freeze()
-    helpers = [processes.Process(target=helper) for _ in range(workers - 1)]
-    for process in helpers:
-        process.start()
-    done = {}
-    try:
-        while (index := take()) < len(jobs):
-            done[index] = run_figure_job(jobs[index])
-        while len(done) < len(jobs):
-            index, outcome, failure = finished.get()
-            if failure is not None:
-                raise RuntimeError(f"a drawing process failed: {failure}")
-            done[index] = outcome
-    finally:
-        for process in helpers:
+    def share(self, jobs, costs=None):
+        # Both processes compute the same order from the same list.
+        order = sorted(range(len(jobs)), key=lambda index: -costs[index]) if costs else \
+            list(range(len(jobs)))
+        if self.role == "partner":
+            while (taken := self.take()) < len(jobs):
+                index = order[taken]
+                try:
+                    self.connection.send((index, run_figure_job(jobs[index]), None))
+                except BaseException as error:  # said by the leader, which stops
+                    self.connection.send((index, None, f"{type(error).__name__}: {error}"))
+                    break
+            self.connection.close()
+            os._exit(0)  # the rest (printing, reports) is the leader's
+        done = {}
+        try:
+            while (taken := self.take()) < len(jobs):
+                done[order[taken]] = run_figure_job(jobs[order[taken]])
+            while len(done) < len(jobs):
+                try:
+                    index, outcome, failure = self.connection.recv()
+                except EOFError:
+                    raise RuntimeError("the second drawing process ended before its figures") from None
+                if failure is not None:
+                    raise RuntimeError(f"a drawing process failed: {failure}")
+                done[index] = outcome
+        finally:
             if len(done) < len(jobs):
-                process.terminate()
-            process.join()
-        gc.unfreeze()
-    returned = []
-    for index in range(len(jobs)):
-        printed, result = done[index]
-        sys.stdout.write(printed)
-        returned.append(result)
-    return returned
+                os.kill(self.pid, signal.SIGTERM)
+            os.waitpid(self.pid, 0)
+            self.connection.close()
+        returned = []
+        for index in range(len(jobs)):
+            printed, result = done[index]
+            sys.stdout.write(printed)
+            returned.append(result)
+        return returned
+
+    def end(self):
+        """Stops a partner forked ahead that draw_all did not take (this process failed before),
+        so that nothing of this script outlives it."""
+        os.kill(self.pid, signal.SIGTERM)
+        os.waitpid(self.pid, 0)
+
+    def release(self, started):
+        """Lets a partner forked ahead begin (it reads the run directory itself) or, when the
+        input ended unread, end."""
+        os.write(self.go, b"1" if started else b"0")
+        os.close(self.go)
+        if not started:
+            os.waitpid(self.pid, 0)
+
+
+# The partner forked ahead by wait_for_start, which the next draw_all takes.
+_partner = None
 
 
 def plot_run(run_dir, out_dir, bin_width):
@@ -551,8 +612,8 @@ def plot_run(run_dir, out_dir, bin_width):
     evaluation_by_variant = {}
     for row in evaluation:
         evaluation_by_variant.setdefault(row["variant"], []).append(row)
-    if not any(os.path.isfile(os.path.join(run_dir, name)) for name in INTRINSIC_FILES):
-        raise input_error(f"missing {os.path.join(run_dir, INTRINSIC_FILES[0])}")
+    # intrinsic.csv.gz is read only where the bins do not serve: imrl run starts the figures
+    # before it has written it.
     bins = intrinsic_bins.read(run_dir)
     intrinsic = bins or read_intrinsic(run_dir)
     variants = ordered_unique(manifest_variants(manifest) + list(evaluation_by_variant)
@@ -614,7 +675,10 @@ def plot_run(run_dir, out_dir, bin_width):
                           {**phase, "first_step": first_step})))
             first_step += phase["steps"]
         jobs.append((option_use.draw_figure, (context, variant, f"fig4-option-use{suffix}")))
-    draw_all(jobs)
+    # What each figure takes to draw, relative to the others (Figure 4's two panels the most,
+    # Figure 3 the least): draw_all starts the costliest, so that the two processes end together.
+    costs = {option_use.draw_figure: 3, draw_intrinsic: 2, draw_steps_to_event: 1}
+    draw_all(jobs, [costs[function] for function, _ in jobs])
 
 
 def warm_up():
@@ -632,12 +696,37 @@ def warm_up():
 
 
 def wait_for_start():
-    """Prepares to draw (warm_up), then blocks until a line arrives on standard input; False when
-    the input ends first. Ctrl-C meanwhile is the host's (it stops the runs, then closes the
-    input), not this process's."""
+    """Prepares to draw, then blocks until a line arrives on standard input; False when the input
+    ends first. Preparing is the warm-up figure and, with a second core, forking the drawing
+    partner and its warm-up: done while the runs run, it is not done after them. The partner
+    waits too, and returns from here in its own process when this one does, to read the run
+    directory and draw its share (draw_all). Ctrl-C meanwhile is the host's (it stops the runs,
+    then closes the input), not this process's."""
+    global _partner
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     warm_up()
+    if DRAWING_PROCESSES > 1 and len(os.sched_getaffinity(0)) > 1:
+        wait, go = os.pipe()
+        gc.freeze()  # for the partner, which would otherwise copy what it collects
+        partner = drawing_partner.fork(warm=True)
+        gc.unfreeze()
+        if partner.role == "partner":
+            os.close(go)
+            started = os.read(wait, 1) == b"1"
+            os.close(wait)
+            if not started:
+                os._exit(0)
+            signal.signal(signal.SIGINT, signal.default_int_handler)
+            _partner = partner
+            return True
+        os.close(wait)
+        partner.go = go
+        _partner = partner
     started = sys.stdin.readline() != ""
+    if _partner is not None:
+        _partner.release(started)
+        if not started:
+            _partner = None
     signal.signal(signal.SIGINT, signal.default_int_handler)
     return started
 
@@ -666,8 +755,26 @@ def main(argv=None):
     except input_error as error:
         print(f"{PROGRAM}: {error}", file=sys.stderr)
         return 1
+    finally:
+        end_partner()
     return 0
 
 
+def end_partner():
+    """Ends the partner forked ahead when draw_all has not taken it; in the partner, ends it."""
+    global _partner
+    partner, _partner = _partner, None
+    if partner is None:
+        return
+    if partner.role == "partner":
+        os._exit(1)
+    partner.end()
+
+
 if __name__ == "__main__":
-    sys.exit(main())
+    status = main()
+    # Every file is written and closed: the interpreter's teardown of matplotlib's objects (about
+    # a tenth of a second) is skipped.
+    sys.stdout.flush()
+    sys.stderr.flush()
+    os._exit(status)

@@ -7,7 +7,6 @@
 
 #include <algorithm>
 #include <atomic>
-#include <deque>
 #include <future>
 #include <map>
 #include <thread>
@@ -48,48 +47,115 @@ std::string csv_text(std::string_view s) {
   return out;
 }
 
-void append_cell(std::string& out, const json& value) {
-  switch (value.type()) {
-  case json::value_t::string:
-    out += csv_text(value.get_ref<const std::string&>());
-    break;
-  case json::value_t::boolean:
-    out += value.get<bool>() ? '1' : '0';
-    break;
-  case json::value_t::number_integer:
-    fmt::format_to(std::back_inserter(out), "{}", value.get<std::int64_t>());
-    break;
-  case json::value_t::number_unsigned:
-    fmt::format_to(std::back_inserter(out), "{}", value.get<std::uint64_t>());
-    break;
-  case json::value_t::number_float:
-    fmt::format_to(std::back_inserter(out), "{}", value.get<double>());
-    break;
-  default:
-    break; // null: an empty cell
-  }
+/// A row of a report, as CSV text: (name, the cell's text) in the order of the names, as a parsed
+/// report's members (JSON objects, which sort their keys) are iterated.
+using cell_row = std::vector<std::pair<std::string, std::string>>;
+
+/// Sorts `row` by name and, where a name repeats, keeps its last value, as a parsed object would.
+void as_object(cell_row& row) {
+  std::stable_sort(row.begin(), row.end(), [](const auto& x, const auto& y) { return x.first < y.first; });
+  cell_row kept;
+  kept.reserve(row.size());
+  for (std::size_t i = 0; i < row.size(); ++i)
+    if (i + 1 == row.size() || row[i + 1].first != row[i].first) kept.push_back(std::move(row[i]));
+  row = std::move(kept);
 }
+
+/// One report (report_problem found nothing wrong with it): its scalars and each table's rows,
+/// every cell already its CSV text.
+struct report_cells {
+  cell_row scalars;
+  std::map<std::string, std::vector<cell_row>> tables;
+};
+
+/// Reads a report with the JSON library's event (SAX) interface into report_cells: most of the
+/// time of writing the reports' files was building and freeing the parsed documents, which this
+/// does not.
+class report_reader final : public nlohmann::json_sax<json> {
+public:
+  explicit report_reader(report_cells& out) : out_(out) {}
+
+  bool null() override { return cell({}); }
+  bool boolean(bool value) override { return cell(value ? "1" : "0"); }
+  bool number_integer(number_integer_t value) override { return cell(fmt::format("{}", value)); }
+  bool number_unsigned(number_unsigned_t value) override { return cell(fmt::format("{}", value)); }
+  bool number_float(number_float_t value, const string_t&) override { return cell(fmt::format("{}", value)); }
+  bool string(string_t& value) override { return cell(csv_text(value)); }
+  bool binary(binary_t&) override { return unexpected(); }
+  bool key(string_t& name) override {
+    (depth_ == 1 ? member_ : column_) = name;
+    return true;
+  }
+  bool start_object(std::size_t) override {
+    if (depth_ != 0 && depth_ != 2) return unexpected();
+    if (depth_ == 2) row_.clear();
+    ++depth_;
+    return true;
+  }
+  bool end_object() override {
+    if (--depth_ == 2) {
+      as_object(row_);
+      out_.tables[member_].push_back(std::move(row_));
+      row_.clear();
+    } else if (depth_ == 0) {
+      as_object(out_.scalars);
+    }
+    return true;
+  }
+  bool start_array(std::size_t) override {
+    if (depth_ != 1) return unexpected();
+    out_.tables[member_]; // a table without rows still has its file
+    ++depth_;
+    return true;
+  }
+  bool end_array() override {
+    --depth_;
+    return true;
+  }
+  bool parse_error(std::size_t, const std::string&, const nlohmann::detail::exception& error) override {
+    throw user_error("learner.report", fmt::format("a learner's report is not JSON: {}", error.what()));
+  }
+
+private:
+  bool cell(std::string text) {
+    if (depth_ == 1) {
+      out_.scalars.emplace_back(member_, std::move(text));
+    } else if (depth_ == 3) {
+      row_.emplace_back(column_, std::move(text));
+    } else {
+      return unexpected();
+    }
+    return true;
+  }
+  // report_problem checks every report as the learner gives it; this is not reached.
+  static bool unexpected() { throw std::logic_error("a learner's report has a shape report_problem refuses"); }
+
+  report_cells& out_;
+  int depth_ = 0;
+  std::string member_, column_;
+  cell_row row_;
+};
 
 /// One file's rows so far and the columns they use, in the order the columns first appeared.
 struct table_text {
   std::vector<std::string> columns;
   std::map<std::string, std::size_t, std::less<>> index;
   struct row_text {
-    std::string prefix;              // variant,seed,step
-    std::vector<const json*> cells;  // one per column, null for none
+    std::string prefix;                    // variant,seed,step
+    std::vector<const std::string*> cells; // one per column, null for none
     const std::string* phase;
   };
   std::vector<row_text> rows;
 
-  void add(std::string prefix, const json& row, const std::string& phase) {
-    std::vector<const json*> cells(columns.size(), nullptr);
-    for (const auto& [key, value] : row.items()) {
-      auto [at, fresh] = index.try_emplace(key, columns.size());
+  void add(std::string prefix, const cell_row& row, const std::string& phase) {
+    std::vector<const std::string*> cells(columns.size(), nullptr);
+    for (const auto& [name, text] : row) {
+      auto [at, fresh] = index.try_emplace(name, columns.size());
       if (fresh) {
-        columns.push_back(key);
+        columns.push_back(name);
         cells.push_back(nullptr);
       }
-      cells[at->second] = &value;
+      cells[at->second] = &text;
     }
     rows.push_back({std::move(prefix), std::move(cells), &phase});
   }
@@ -105,7 +171,7 @@ struct table_text {
       out += row.prefix;
       for (std::size_t i = 0; i < columns.size(); ++i) {
         out += ',';
-        if (i < row.cells.size() && row.cells[i] != nullptr) append_cell(out, *row.cells[i]);
+        if (i < row.cells.size() && row.cells[i] != nullptr) out += *row.cells[i];
       }
       out += ',';
       out += *row.phase;
@@ -145,24 +211,27 @@ bool is_learner_report_file(std::string_view name) {
 
 void write_learner_reports(const std::filesystem::path& dir, const manifest& m,
                            const std::vector<run_result>& results) {
-  // Parsing the reports is most of this function's time, and each run's parse on its own: the runs
-  // are parsed on every core, then their rows gathered in order. The parsed reports, and the rows of
-  // their scalars, stay in place while the tables point into them.
-  std::vector<std::vector<json>> parsed_reports(results.size());
+  // Reading the reports is most of this function's time, and each run's on its own: the runs are
+  // read on every core, then their rows gathered in order. The cells stay in place while the
+  // tables point into them.
+  std::vector<std::vector<report_cells>> read_reports(results.size());
   std::atomic<std::size_t> next_run{0};
-  const auto parse_runs = [&] {
+  const auto read_runs = [&] {
     for (std::size_t i = next_run++; i < results.size(); i = next_run++) {
       if (!results[i].ok) continue;
-      for (const learner_report& report : results[i].reports) parsed_reports[i].push_back(json::parse(report.json));
+      read_reports[i].resize(results[i].reports.size());
+      for (std::size_t k = 0; k < results[i].reports.size(); ++k) {
+        report_reader reader(read_reports[i][k]);
+        json::sax_parse(results[i].reports[k].json, &reader);
+      }
     }
   };
   std::vector<std::future<void>> helpers;
   for (unsigned k = 1; k < std::thread::hardware_concurrency(); ++k)
-    helpers.push_back(std::async(std::launch::async, parse_runs));
-  parse_runs();
+    helpers.push_back(std::async(std::launch::async, read_runs));
+  read_runs();
   for (std::future<void>& helper : helpers) helper.get();
 
-  std::deque<json> scalar_rows;
   std::optional<table_text> scalars;
   std::map<std::string, table_text> tables;
   const std::vector<phase_index> phases = phase_indices(m);
@@ -170,23 +239,17 @@ void write_learner_reports(const std::filesystem::path& dir, const manifest& m,
     const run_result& r = results[run];
     if (!r.ok) continue;
     for (std::size_t k = 0; k < r.reports.size(); ++k) {
-      const learner_report& report = r.reports[k];
-      const json& parsed = parsed_reports[run][k];
-      const std::string prefix = fmt::format("{},{},{}", m.variants[r.variant_index].variant, r.seed, report.step);
-      const std::string& phase = phases[r.variant_index].ending_at(report.step);
-      json row = json::object();
-      for (const auto& [name, value] : parsed.items()) {
-        if (is_scalar(value)) {
-          row[name] = value;
-          continue;
-        }
+      const report_cells& report = read_reports[run][k];
+      const std::int64_t step = r.reports[k].step;
+      const std::string prefix = fmt::format("{},{},{}", m.variants[r.variant_index].variant, r.seed, step);
+      const std::string& phase = phases[r.variant_index].ending_at(step);
+      for (const auto& [name, rows] : report.tables) {
         table_text& table = tables[name];
-        for (const json& entry : value)
-          table.add(prefix, entry, phase);
+        for (const cell_row& row : rows) table.add(prefix, row, phase);
       }
-      if (!row.empty()) {
+      if (!report.scalars.empty()) {
         if (!scalars) scalars.emplace();
-        scalars->add(prefix, scalar_rows.emplace_back(std::move(row)), phase);
+        scalars->add(prefix, report.scalars, phase);
       }
     }
   }

@@ -383,7 +383,7 @@ nlohmann::json intrinsic_bins(const manifest& m, const std::vector<run_result>& 
 } // namespace
 
 void write_run_directory(const std::filesystem::path& dir, const manifest& m, const std::vector<run_result>& results,
-                         const provenance_info& info) {
+                         const provenance_info& info, const std::function<void()>& figure_inputs_written) {
   std::filesystem::create_directories(dir);
   write_file_atomically(dir / "manifest.resolved.json", m.resolved.dump(2) + "\n");
 
@@ -391,6 +391,18 @@ void write_run_directory(const std::filesystem::path& dir, const manifest& m, co
   const auto phase_ending_at = [&phases](const run_result& r, std::int64_t step) -> const std::string& {
     return phases[r.variant_index].ending_at(step);
   };
+  write_file_atomically(dir / "evaluation.csv", [&](const content_sink& sink) {
+    long_csv(sink, m, results, "variant,seed,step,event,steps,achieved,phase",
+             [](const run_result& r) -> const auto& { return r.evaluation; },
+             [&phase_ending_at](fmt::memory_buffer& out, const run_result& r, const evaluation_row& x) {
+               fmt::format_to(std::back_inserter(out), FMT_COMPILE("{},{},{},{},{}"), x.step, event_name(r, x.event),
+                              x.steps, x.achieved ? 1 : 0, phase_ending_at(r, x.step));
+             });
+  });
+  write_file_atomically(dir / "intrinsic_bins.json", intrinsic_bins(m, results).dump() + "\n");
+  write_learner_reports(dir, m, results);
+  // The rest is not the figures': they may be drawn meanwhile.
+  if (figure_inputs_written) figure_inputs_written();
   write_file_atomically(dir / "episodes.csv", [&](const content_sink& sink) {
     long_csv(sink, m, results, "variant,seed,episode,start_step,steps,return_ext,return_int,phase",
              [](const run_result& r) -> const auto& { return r.episodes; },
@@ -427,16 +439,6 @@ void write_run_directory(const std::filesystem::path& dir, const manifest& m, co
              },
              csv_form::gzip);
   });
-  write_file_atomically(dir / "intrinsic_bins.json", intrinsic_bins(m, results).dump() + "\n");
-  write_file_atomically(dir / "evaluation.csv", [&](const content_sink& sink) {
-    long_csv(sink, m, results, "variant,seed,step,event,steps,achieved,phase",
-             [](const run_result& r) -> const auto& { return r.evaluation; },
-             [&phase_ending_at](fmt::memory_buffer& out, const run_result& r, const evaluation_row& x) {
-               fmt::format_to(std::back_inserter(out), FMT_COMPILE("{},{},{},{},{}"), x.step, event_name(r, x.event),
-                              x.steps, x.achieved ? 1 : 0, phase_ending_at(r, x.step));
-             });
-  });
-
   const std::vector<std::string> recorded = m.variants.empty() ? std::vector<std::string>{}
                                                                  : m.variants.front().occupancy.features;
   if (!recorded.empty()) {
@@ -449,8 +451,6 @@ void write_run_directory(const std::filesystem::path& dir, const manifest& m, co
                });
     });
   }
-
-  write_learner_reports(dir, m, results);
 
   std::string runs = "variant,seed,status,reason,seconds\n";
   for (const run_result& r : results) {

@@ -91,8 +91,12 @@ struct provenance_info {
 /// packs about 17 times), intrinsic_bins.json (what Figure 2 draws), evaluation.csv, runs.csv, summary.json, when the manifest records occupancy,
 /// occupancy.csv and, when the learner reports what it learned, learner.csv and
 /// learner_<table>.csv.
+/// `figure_inputs_written`, when given, is called as soon as the files the figure script reads are
+/// written (manifest.resolved.json, evaluation.csv, intrinsic_bins.json and the learner's
+/// reports), so that the figures can be drawn while the others are.
 void write_run_directory(const std::filesystem::path& dir, const manifest& m,
-                         const std::vector<run_result>& results, const provenance_info& info);
+                         const std::vector<run_result>& results, const provenance_info& info,
+                         const std::function<void()>& figure_inputs_written = {});
 
 /// summary.json's content: per variant and event, acquisition steps over seeds with median and
 /// interquartile range, and the final achievement rate over the last 20 evaluations.
