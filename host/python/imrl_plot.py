@@ -294,7 +294,9 @@ class intrinsic_bins:
         binned = None if entry is None else entry["events"].get(event)
         if binned is None:
             return None
-        included = self._included(last_step)
+        # The file's bins end with the variant's steps; a figure that runs longer (a manifest's
+        # steps that its phases outlast) has no occurrences beyond them.
+        included = min(self._included(last_step), math.ceil(entry["steps"] / self.bin_steps))
         bins = max(1, math.ceil(last_step / bin_width))
         # Each of this file's bins lies inside one of the figure's.
         target = np.arange(included) // int(bin_width // self.bin_steps)

@@ -346,6 +346,23 @@ class host_data_test(unittest.TestCase):
         finally:
             self.plot.read_intrinsic = read_intrinsic
 
+    def test_figure_2_drawn_from_the_bins_is_the_one_drawn_from_the_rows(self):
+        # The close-ups' bins are the file's own: the same numbers, so the same SVG, byte for byte.
+        bins = os.path.join(self.temporary.name, "from-bins")
+        rows = os.path.join(self.temporary.name, "from-rows")
+        read = self.plot.intrinsic_bins.read
+        with contextlib.redirect_stdout(io.StringIO()):
+            self.plot.plot_run(self.run_dir, bins, 250.0)
+            self.plot.intrinsic_bins.read = staticmethod(lambda run_dir: None)
+            try:
+                self.plot.plot_run(self.run_dir, rows, 250.0)
+            finally:
+                self.plot.intrinsic_bins.read = read
+        for variant in ("base", "slow-tau"):
+            name = f"fig2-intrinsic-first5000-{variant}.svg"
+            with open(os.path.join(bins, name), "rb") as ours, open(os.path.join(rows, name), "rb") as theirs:
+                self.assertEqual(ours.read(), theirs.read(), name)
+
     def test_bins_that_are_not_whole_numbers_of_the_files_are_drawn_from_the_rows(self):
         self.assertFalse(self.bins.covers("base", "2", 5000, 100))
         read = []
