@@ -77,10 +77,10 @@ def shares_over_time(scalars, options, variant):
 
 def draw_figure(context, variant, stem):
     """Figure 4 for one variant, when the run directory has option reports (context's
-    "option_reports", from read_reports); returns whether it was drawn."""
+    "option_reports", which gives read_reports' result); returns whether it was drawn."""
     import imrl_plot as plot
     plt = plot.plt
-    reports = context["option_reports"]
+    reports = context["option_reports"]()
     if reports is None:
         return False
     scalars, options = reports

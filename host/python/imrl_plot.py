@@ -25,6 +25,7 @@ ends it quietly by closing its input when they fail).
 
 import argparse
 import contextlib
+import functools
 import gc
 import io
 import json
@@ -627,7 +628,8 @@ def plot_run(run_dir, out_dir, bin_width):
         "events": ordered_unique([row["event"] for row in evaluation] + intrinsic.events),
         "bin": bin_width,
         "out": out_dir,
-        "option_reports": option_use.read_reports(run_dir),
+        # Read by the process that draws Figure 4, once, when it does.
+        "option_reports": functools.cache(lambda: option_use.read_reports(run_dir)),
     }
     seed_order = manifest_seeds(manifest)
     figures = []  # (variant, suffix, settings, seeds, last_step)

@@ -7,8 +7,10 @@
 
 #include <algorithm>
 #include <atomic>
+#include <deque>
 #include <future>
 #include <map>
+#include <set>
 #include <thread>
 
 namespace imrl::runtime {
@@ -48,16 +50,17 @@ std::string csv_text(std::string_view s) {
 }
 
 /// A row of a report, as CSV text: (name, the cell's text) in the order of the names, as a parsed
-/// report's members (JSON objects, which sort their keys) are iterated.
-using cell_row = std::vector<std::pair<std::string, std::string>>;
+/// report's members (JSON objects, which sort their keys) are iterated. The names point into the
+/// reader's set of names: a report's rows repeat a few names many times.
+using cell_row = std::vector<std::pair<const std::string*, std::string>>;
 
 /// Sorts `row` by name and, where a name repeats, keeps its last value, as a parsed object would.
 void as_object(cell_row& row) {
-  std::stable_sort(row.begin(), row.end(), [](const auto& x, const auto& y) { return x.first < y.first; });
+  std::stable_sort(row.begin(), row.end(), [](const auto& x, const auto& y) { return *x.first < *y.first; });
   cell_row kept;
   kept.reserve(row.size());
   for (std::size_t i = 0; i < row.size(); ++i)
-    if (i + 1 == row.size() || row[i + 1].first != row[i].first) kept.push_back(std::move(row[i]));
+    if (i + 1 == row.size() || *row[i + 1].first != *row[i].first) kept.push_back(std::move(row[i]));
   row = std::move(kept);
 }
 
@@ -73,7 +76,7 @@ struct report_cells {
 /// does not.
 class report_reader final : public nlohmann::json_sax<json> {
 public:
-  explicit report_reader(report_cells& out) : out_(out) {}
+  report_reader(report_cells& out, std::set<std::string, std::less<>>& names) : out_(out), names_(names) {}
 
   bool null() override { return cell({}); }
   bool boolean(bool value) override { return cell(value ? "1" : "0"); }
@@ -83,7 +86,7 @@ public:
   bool string(string_t& value) override { return cell(csv_text(value)); }
   bool binary(binary_t&) override { return unexpected(); }
   bool key(string_t& name) override {
-    (depth_ == 1 ? member_ : column_) = name;
+    (depth_ == 1 ? member_ : column_) = &*names_.insert(name).first;
     return true;
   }
   bool start_object(std::size_t) override {
@@ -95,7 +98,7 @@ public:
   bool end_object() override {
     if (--depth_ == 2) {
       as_object(row_);
-      out_.tables[member_].push_back(std::move(row_));
+      out_.tables[*member_].push_back(std::move(row_));
       row_.clear();
     } else if (depth_ == 0) {
       as_object(out_.scalars);
@@ -104,7 +107,7 @@ public:
   }
   bool start_array(std::size_t) override {
     if (depth_ != 1) return unexpected();
-    out_.tables[member_]; // a table without rows still has its file
+    out_.tables[*member_]; // a table without rows still has its file
     ++depth_;
     return true;
   }
@@ -131,8 +134,10 @@ private:
   static bool unexpected() { throw std::logic_error("a learner's report has a shape report_problem refuses"); }
 
   report_cells& out_;
+  std::set<std::string, std::less<>>& names_;
   int depth_ = 0;
-  std::string member_, column_;
+  const std::string* member_ = nullptr;
+  const std::string* column_ = nullptr;
   cell_row row_;
 };
 
@@ -150,9 +155,9 @@ struct table_text {
   void add(std::string prefix, const cell_row& row, const std::string& phase) {
     std::vector<const std::string*> cells(columns.size(), nullptr);
     for (const auto& [name, text] : row) {
-      auto [at, fresh] = index.try_emplace(name, columns.size());
+      auto [at, fresh] = index.try_emplace(*name, columns.size());
       if (fresh) {
-        columns.push_back(name);
+        columns.push_back(*name);
         cells.push_back(nullptr);
       }
       cells[at->second] = &text;
@@ -215,21 +220,23 @@ void write_learner_reports(const std::filesystem::path& dir, const manifest& m,
   // read on every core, then their rows gathered in order. The cells stay in place while the
   // tables point into them.
   std::vector<std::vector<report_cells>> read_reports(results.size());
+  std::deque<std::set<std::string, std::less<>>> names; // one per reading thread
   std::atomic<std::size_t> next_run{0};
-  const auto read_runs = [&] {
+  const auto read_runs = [&](std::set<std::string, std::less<>>& thread_names) {
     for (std::size_t i = next_run++; i < results.size(); i = next_run++) {
       if (!results[i].ok) continue;
       read_reports[i].resize(results[i].reports.size());
       for (std::size_t k = 0; k < results[i].reports.size(); ++k) {
-        report_reader reader(read_reports[i][k]);
+        report_reader reader(read_reports[i][k], thread_names);
         json::sax_parse(results[i].reports[k].json, &reader);
       }
     }
   };
+  names.emplace_back();
   std::vector<std::future<void>> helpers;
   for (unsigned k = 1; k < std::thread::hardware_concurrency(); ++k)
-    helpers.push_back(std::async(std::launch::async, read_runs));
-  read_runs();
+    helpers.push_back(std::async(std::launch::async, read_runs, std::ref(names.emplace_back())));
+  read_runs(names.front());
   for (std::future<void>& helper : helpers) helper.get();
 
   std::optional<table_text> scalars;
