@@ -82,6 +82,12 @@ add_subdirectory(host)
 if(IMRL_WITH_PYTHON)
   add_subdirectory(python)
 endif()
+
+# `cmake --build <build> --target paper` builds what the paper's experiment (manifests/playworld.json)
+# runs, and only that: the host, the plugins the manifest names and the figure scripts. This is what
+# scripts/quickstart.sh paper builds; a later plain `cmake --build` builds the rest.
+add_custom_target(paper)
+add_dependencies(paper imrl imrl_playworld imrl_options imrl_salient_novelty imrl_plot_script imrl_compare_script)
 if(IMRL_BUILD_TESTS)
   add_subdirectory(tests)
 endif()

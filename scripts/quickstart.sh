@@ -19,8 +19,9 @@ top=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 cd "$top"
 
 packages=(cmake ninja-build g++ git pkg-config libboost-dev libeigen3-dev libfmt-dev nlohmann-json3-dev
-          libcli11-dev zlib1g-dev python3 python3-matplotlib python3-numpy python3-pandas python3-scipy)
-[[ $job != paper ]] && packages+=(libgtest-dev python3-dev pybind11-dev python3-pytest)
+          libcli11-dev zlib1g-dev python3 python3-matplotlib python3-numpy)
+# The figure scripts need matplotlib and numpy only; pandas and scipy are the tests'.
+[[ $job != paper ]] && packages+=(libgtest-dev python3-dev pybind11-dev python3-pytest python3-pandas python3-scipy)
 # The cluster tests start a single-node Slurm of their own (tests/cluster/slurm.sh).
 [[ $job == test || $job == sanitize ]] && packages+=(slurmctld slurmd slurm-client munge)
 [[ $job == sanitize ]] && packages+=(clang-14 libclang-rt-14-dev)
@@ -38,12 +39,13 @@ fi
 
 jobs=$(nproc)
 if [[ $job == paper ]]; then
-  # Only what the paper's experiment runs: the host, the plugins and the figure scripts; the tests
-  # and benchmarks are the test job's.
+  # Only what the paper's experiment runs (the target paper: the host, the plugins its manifest names
+  # and the figure scripts); the tests and benchmarks are the test job's. A later plain
+  # `cmake --build build` builds the other plugins and the Python package.
   build=${IMRL_QUICKSTART_BUILD_DIR:-build}
   cmake -S . -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=Release -DIMRL_BUILD_TESTS=OFF -DIMRL_BUILD_BENCH=OFF
   [[ ${IMRL_QUICKSTART_CONFIGURE_ONLY:-} == 1 ]] && exit 0
-  cmake --build "$build" -j "$jobs"
+  cmake --build "$build" -j "$jobs" --target paper
   "$build"/bin/imrl run manifests/playworld.json --out runs/playworld --force
 elif [[ $job == test ]]; then
   cmake -S . -B build-test -G Ninja -DCMAKE_BUILD_TYPE=Release -DIMRL_WARNINGS_AS_ERRORS=ON
