@@ -81,11 +81,6 @@ int evaluate(check_context& ctx, const learner& agent, std::uint64_t seed) {
   return skills;
 }
 
-/// Whether `capability` is in `list`.
-bool lists(std::span<const char* const> list, std::string_view capability) {
-  return std::any_of(list.begin(), list.end(), [&](const char* c) { return c != nullptr && capability == c; });
-}
-
 } // namespace
 
 child_outcome learner_actions(check_context& ctx) {

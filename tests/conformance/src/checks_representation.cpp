@@ -13,7 +13,7 @@ namespace imrl::conformance::detail {
 namespace {
 
 constexpr std::uint64_t layer_seed = 5;
-constexpr std::uint64_t world_seed = 11;
+constexpr std::uint64_t observed_world_seed = 11;
 constexpr std::int64_t observations = 3000;
 
 std::shared_ptr<representation> make_layer(check_context& ctx, const environment_spec& world, std::uint64_t seed) {
@@ -99,7 +99,7 @@ child_outcome not_repeatable(std::string_view judged) {
 } // namespace
 
 child_outcome representation_determinism(check_context& ctx) {
-  const world_observations in(world_seed, observations);
+  const world_observations in(observed_world_seed, observations);
   const auto first = make_layer(ctx, in.spec(), layer_seed);
   const auto second = make_layer(ctx, in.spec(), layer_seed);
   const auto a = encode_all(*first, in, 0, in.size());
@@ -114,7 +114,7 @@ child_outcome representation_determinism(check_context& ctx) {
 }
 
 child_outcome representation_bounds(check_context& ctx) {
-  const world_observations in(world_seed, observations);
+  const world_observations in(observed_world_seed, observations);
   const auto layer = make_layer(ctx, in.spec(), layer_seed);
   note_call("spec()");
   const encoding_spec& spec = layer->spec();
@@ -141,8 +141,8 @@ child_outcome representation_bounds(check_context& ctx) {
 }
 
 child_outcome representation_frozen(check_context& ctx) {
-  const world_observations in(world_seed, observations);
-  const world_observations probes(world_seed + 1, observations);
+  const world_observations in(observed_world_seed, observations);
+  const world_observations probes(observed_world_seed + 1, observations);
   std::vector<encoded> expected;
   if (!repeats_itself(ctx, in, expected)) return not_repeatable("freezing");
   const auto probed = make_layer(ctx, in.spec(), layer_seed);
@@ -171,8 +171,8 @@ child_outcome representation_frozen(check_context& ctx) {
 }
 
 child_outcome representation_reset(check_context& ctx) {
-  const world_observations in(world_seed, observations);
-  const world_observations before(world_seed + 2, observations);
+  const world_observations in(observed_world_seed, observations);
+  const world_observations before(observed_world_seed + 2, observations);
   std::vector<encoded> expected;
   if (!repeats_itself(ctx, in, expected)) return not_repeatable("reset()");
   const auto used = make_layer(ctx, in.spec(), layer_seed);

@@ -12,14 +12,14 @@
 
 namespace imrl::conformance::detail {
 
-namespace {
-
-using json = nlohmann::json;
-
 bool lists(std::span<const char* const> list, std::string_view capability) {
   return std::any_of(list.begin(), list.end(),
                      [&](const char* c) { return c != nullptr && capability == std::string_view(c); });
 }
+
+namespace {
+
+using json = nlohmann::json;
 
 /// Resolves the ids of a check's manifest: the plugin checked and the suite's stand-ins.
 class check_resolver final : public runtime::plugin_resolver {

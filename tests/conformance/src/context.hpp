@@ -12,10 +12,15 @@
 #include <filesystem>
 #include <memory>
 #include <optional>
+#include <span>
 #include <stdexcept>
 #include <string>
+#include <string_view>
 
 namespace imrl::conformance::detail {
+
+/// Whether `capability` is in `list` (a descriptor's needs or provides).
+[[nodiscard]] bool lists(std::span<const char* const> list, std::string_view capability);
 
 /// Thrown inside a check to end it with verdict skip and this reason.
 class skipped : public std::runtime_error {

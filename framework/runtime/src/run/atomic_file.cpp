@@ -1,3 +1,5 @@
+#include "write_all.hpp"
+
 #include <imrl/runtime/errors.hpp>
 #include <imrl/runtime/results.hpp>
 
@@ -10,6 +12,18 @@
 #include <unistd.h>
 
 namespace imrl::runtime {
+
+bool write_all(int fd, std::string_view bytes) {
+  while (!bytes.empty()) {
+    const ssize_t n = ::write(fd, bytes.data(), bytes.size());
+    if (n < 0) {
+      if (errno == EINTR) continue;
+      return false;
+    }
+    bytes.remove_prefix(static_cast<std::size_t>(n));
+  }
+  return true;
+}
 
 namespace {
 
@@ -32,19 +46,6 @@ private:
 };
 
 using producer = std::function<void(const content_sink&)>;
-
-/// All of `contents`; false with errno set when a write fails.
-bool write_all(int fd, std::string_view contents) {
-  while (!contents.empty()) {
-    const ssize_t n = ::write(fd, contents.data(), contents.size());
-    if (n < 0) {
-      if (errno == EINTR) continue;
-      return false;
-    }
-    contents.remove_prefix(static_cast<std::size_t>(n));
-  }
-  return true;
-}
 
 /// Everything `produce` gives, then fsync; false with errno set when a write or the fsync fails.
 bool write_and_sync(int fd, const producer& produce) {

@@ -1,6 +1,7 @@
 #include "isolation.hpp"
 
 #include "run_record.hpp"
+#include "write_all.hpp"
 
 #include <imrl/runtime/errors.hpp>
 
@@ -63,18 +64,6 @@ private:
   std::size_t count_;
   std::atomic<std::int64_t>* counters_ = nullptr;
 };
-
-bool write_all(int fd, std::string_view bytes) {
-  while (!bytes.empty()) {
-    const ssize_t n = ::write(fd, bytes.data(), bytes.size());
-    if (n < 0) {
-      if (errno == EINTR) continue;
-      return false;
-    }
-    bytes.remove_prefix(static_cast<std::size_t>(n));
-  }
-  return true;
-}
 
 std::string read_all(int fd) {
   struct stat info {};

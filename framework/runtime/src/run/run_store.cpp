@@ -173,7 +173,7 @@ json without_output(json resolved) {
   return resolved;
 }
 
-std::string shown(const json& value) {
+std::string brief(const json& value) {
   constexpr std::size_t longest = 60;
   std::string text = value.dump();
   if (text.size() > longest) text = text.substr(0, longest - 3) + "...";
@@ -204,8 +204,8 @@ std::vector<std::string> differences(const json& stored, const manifest& m, cons
       path = fmt::format("{}/{}", array, index);
     }
     const json::json_pointer pointer(path);
-    const std::string there = op.at("op") != "add" && before.contains(pointer) ? shown(before.at(pointer)) : "absent";
-    const std::string here = op.contains("value") ? shown(op.at("value")) : "absent";
+    const std::string there = op.at("op") != "add" && before.contains(pointer) ? brief(before.at(pointer)) : "absent";
+    const std::string here = op.contains("value") ? brief(op.at("value")) : "absent";
     found.push_back(fmt::format("{}: {} in the run directory, {} in this manifest", path, there, here));
   }
   const json stored_plugins = member_or(stored, "plugins", json::object());
@@ -215,7 +215,7 @@ std::vector<std::string> differences(const json& stored, const manifest& m, cons
       const json a = member_or(then, field, json(std::string())), b = now.at(field);
       if (a != b)
         found.push_back(fmt::format("plugin {} {}: {} in the run directory, {} in this manifest", id, field,
-                                    then.contains(field) ? shown(a) : "absent", shown(b)));
+                                    then.contains(field) ? brief(a) : "absent", brief(b)));
     }
   }
   return found;
