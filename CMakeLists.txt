@@ -13,6 +13,12 @@ project(imrl VERSION ${imrl_version_MAJOR}.${imrl_version_MINOR}.${imrl_version_
 option(IMRL_BUILD_TESTS "Build the test suite" ${PROJECT_IS_TOP_LEVEL})
 option(IMRL_BUILD_BENCH "Build the benchmarks" ${PROJECT_IS_TOP_LEVEL})
 option(IMRL_WARNINGS_AS_ERRORS "Treat compiler warnings as errors" OFF)
+# The host, libimrl, the registry and the conformance suite compile as unity builds: a few combined
+# sources each, which parse the headers and instantiate the templates that their files share
+# (nlohmann::json, fmt, CLI11) once instead of once per file. OFF compiles each file on its own,
+# which is what shows a file that misses an #include.
+option(IMRL_UNITY_BUILD "Compile the host and its libraries as unity builds" ON)
+set(IMRL_UNITY_BATCH 0 CACHE STRING "Files per combined source of a unity build (0: all of a target's)")
 
 set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)

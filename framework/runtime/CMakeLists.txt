@@ -6,7 +6,8 @@
 file(GLOB runtime_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*/*.cpp)
 add_library(imrl_runtime STATIC ${runtime_sources})
 add_library(imrl::runtime ALIAS imrl_runtime)
-set_target_properties(imrl_runtime PROPERTIES EXPORT_NAME runtime)
+set_target_properties(imrl_runtime PROPERTIES EXPORT_NAME runtime UNITY_BUILD ${IMRL_UNITY_BUILD}
+                      UNITY_BUILD_BATCH_SIZE ${IMRL_UNITY_BATCH})
 target_include_directories(imrl_runtime PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
                                                $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>
                            PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src ${PROJECT_BINARY_DIR}/generated)

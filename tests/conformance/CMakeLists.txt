@@ -9,6 +9,8 @@ list(REMOVE_ITEM conformance_sources ${CMAKE_CURRENT_SOURCE_DIR}/src/gtest.cpp)
 add_library(imrl_conformance_suite STATIC ${conformance_sources})
 add_library(imrl::conformance_suite ALIAS imrl_conformance_suite)
 set_target_properties(imrl_conformance_suite PROPERTIES EXPORT_NAME conformance_suite)
+set_target_properties(imrl_conformance_suite PROPERTIES UNITY_BUILD ${IMRL_UNITY_BUILD}
+                      UNITY_BUILD_BATCH_SIZE ${IMRL_UNITY_BATCH})
 target_include_directories(imrl_conformance_suite
                            PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
                                   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>
