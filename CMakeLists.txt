@@ -46,6 +46,12 @@ target_compile_options(imrl_warnings INTERFACE -Wall -Wextra -Wshadow -Wnon-virt
                        -Wno-missing-field-initializers
                        $<$<BOOL:${IMRL_WARNINGS_AS_ERRORS}>:-Werror>)
 
+# Code off the agent loop's path (the host's commands, manifests, loading, result files, the
+# registry, the conformance suite) compiles with -O1 in the optimised builds: in about two thirds of
+# the time that -O3 takes, and it runs as fast as it needs to. The agent loop (libimrl's runner and
+# signal combination, the plugins) keeps the build type's optimisation.
+set(imrl_off_loop_options $<$<CONFIG:Release,RelWithDebInfo>:-O1>)
+
 find_package(nlohmann_json 3.10 REQUIRED)
 find_package(fmt REQUIRED)
 find_package(Boost 1.74 REQUIRED)

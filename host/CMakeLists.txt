@@ -12,6 +12,7 @@ add_executable(imrl main.cpp host.cpp ${host_commands})
 target_include_directories(imrl PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_BINARY_DIR}/generated)
 target_link_libraries(imrl PRIVATE imrl::conformance_suite imrl::registry imrl::runtime CLI11::CLI11 imrl_warnings)
 set_target_properties(imrl PROPERTIES UNITY_BUILD ${IMRL_UNITY_BUILD} UNITY_BUILD_BATCH_SIZE ${IMRL_UNITY_BATCH})
+target_compile_options(imrl PRIVATE ${imrl_off_loop_options})
 target_compile_definitions(imrl PRIVATE IMRL_PLUGIN_RELDIR="${IMRL_PLUGIN_RELDIR}"
                            IMRL_DATA_RELDIR="${CMAKE_INSTALL_DATADIR}/imrl")
 # Exported as imrl::imrl, so that imrl_add_plugin can register `imrl check` as a plugin's test.

@@ -11,6 +11,7 @@ add_library(imrl::conformance_suite ALIAS imrl_conformance_suite)
 set_target_properties(imrl_conformance_suite PROPERTIES EXPORT_NAME conformance_suite)
 set_target_properties(imrl_conformance_suite PROPERTIES UNITY_BUILD ${IMRL_UNITY_BUILD}
                       UNITY_BUILD_BATCH_SIZE ${IMRL_UNITY_BATCH})
+target_compile_options(imrl_conformance_suite PRIVATE ${imrl_off_loop_options})
 target_include_directories(imrl_conformance_suite
                            PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
                                   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>

@@ -18,7 +18,7 @@ gtest_discover_tests(fuzz_regression_tests TEST_PREFIX "fuzz." DISCOVERY_TIMEOUT
 if(CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
   # The runtime's sources compiled once more, with libFuzzer's coverage instrumentation, so the
   # fuzzer sees the branches of the code it explores (imrl_runtime itself is not instrumented).
-  get_target_property(fuzz_runtime_sources imrl_runtime SOURCES)
+  get_target_property(fuzz_runtime_sources imrl_runtime IMRL_SOURCES)
   add_executable(imrl_manifest_fuzz manifest_fuzz.cpp ${fuzz_runtime_sources})
   target_include_directories(imrl_manifest_fuzz PRIVATE $<TARGET_PROPERTY:imrl_runtime,INCLUDE_DIRECTORIES>)
   target_link_libraries(imrl_manifest_fuzz PRIVATE imrl::sdk fmt::fmt ZLIB::ZLIB Threads::Threads ${CMAKE_DL_LIBS}
