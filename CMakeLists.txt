@@ -89,8 +89,10 @@ add_subdirectory(framework)
 add_subdirectory(registry)
 # The conformance suite is a library under tests/ that the host's `imrl check` links.
 add_subdirectory(tests/conformance)
-add_subdirectory(plugins)
+# The host before the plugins, whose builds run it: Ninja starts the work it can do in the order
+# it is declared, so the host's compiling, the long pole of a build, begins early.
 add_subdirectory(host)
+add_subdirectory(plugins)
 if(IMRL_WITH_PYTHON)
   add_subdirectory(python)
 endif()
