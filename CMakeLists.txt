@@ -13,6 +13,12 @@ project(imrl VERSION ${imrl_version_MAJOR}.${imrl_version_MINOR}.${imrl_version_
 option(IMRL_BUILD_TESTS "Build the test suite" ${PROJECT_IS_TOP_LEVEL})
 option(IMRL_BUILD_BENCH "Build the benchmarks" ${PROJECT_IS_TOP_LEVEL})
 option(IMRL_WARNINGS_AS_ERRORS "Treat compiler warnings as errors" OFF)
+# The host, libimrl, the registry and the conformance suite compile as unity builds: a few combined
+# sources each, which parse the headers and instantiate the templates that their files share
+# (nlohmann::json, fmt, CLI11) once instead of once per file. OFF compiles each file on its own,
+# which is what shows a file that misses an #include.
+option(IMRL_UNITY_BUILD "Compile the host and its libraries as unity builds" ON)
+set(IMRL_UNITY_BATCH 0 CACHE STRING "Files per combined source of a unity build (0: all of a target's)")
 
 set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
@@ -39,6 +45,12 @@ target_compile_options(imrl_warnings INTERFACE -Wall -Wextra -Wshadow -Wnon-virt
                        -Wold-style-cast -Wcast-align -Wunused -Woverloaded-virtual
                        -Wno-missing-field-initializers
                        $<$<BOOL:${IMRL_WARNINGS_AS_ERRORS}>:-Werror>)
+
+# Code off the agent loop's path (the host's commands, manifests, loading, result files, the
+# registry, the conformance suite) compiles with -O1 in the optimised builds: in about two thirds of
+# the time that -O3 takes, and it runs as fast as it needs to. The agent loop (libimrl's runner and
+# signal combination, the plugins) keeps the build type's optimisation.
+set(imrl_off_loop_options $<$<CONFIG:Release,RelWithDebInfo>:-O1>)
 
 find_package(nlohmann_json 3.10 REQUIRED)
 find_package(fmt REQUIRED)
@@ -77,11 +89,19 @@ add_subdirectory(framework)
 add_subdirectory(registry)
 # The conformance suite is a library under tests/ that the host's `imrl check` links.
 add_subdirectory(tests/conformance)
-add_subdirectory(plugins)
+# The host before the plugins, whose builds run it: Ninja starts the work it can do in the order
+# it is declared, so the host's compiling, the long pole of a build, begins early.
 add_subdirectory(host)
+add_subdirectory(plugins)
 if(IMRL_WITH_PYTHON)
   add_subdirectory(python)
 endif()
+
+# `cmake --build <build> --target paper` builds what the paper's experiment (manifests/playworld.json)
+# runs, and only that: the host, the plugins the manifest names and the figure scripts. This is what
+# scripts/quickstart.sh paper builds; a later plain `cmake --build` builds the rest.
+add_custom_target(paper)
+add_dependencies(paper imrl imrl_playworld imrl_options imrl_salient_novelty imrl_plot_script imrl_compare_script)
 if(IMRL_BUILD_TESTS)
   add_subdirectory(tests)
 endif()
