@@ -4,11 +4,13 @@
 #   src/experiment/  the manifest, its checks, JSON positions and signal combination
 #   src/plugins/     loading plugin libraries, ELF checks, file hashes
 file(GLOB runtime_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*/*.cpp)
-# The agent loop, what runs at every step of a run, keeps the build type's optimisation. The rest
-# (manifests, loading, result files, the run store, the cluster) is off that path: it compiles as
-# the object library imrl_runtime_support, with imrl_off_loop_options, into the same library.
+# The agent loop, what runs at every step of a run, keeps the build type's optimisation, and so do
+# the result files and the run store, which write every row of every run (their speed is the
+# results pipeline's, docs/performance.md). The rest (manifests, loading, the cluster) is off that
+# path: it compiles as the object library imrl_runtime_support, with imrl_off_loop_options, into
+# the same library.
 set(loop_sources run/runner.cpp run/task_world.cpp experiment/combination.cpp plugins/sdk_1_0.cpp
-                 plugins/sha256.cpp)
+                 plugins/sha256.cpp run/results.cpp run/learner_reports.cpp run/run_store.cpp)
 list(TRANSFORM loop_sources PREPEND ${CMAKE_CURRENT_SOURCE_DIR}/src/)
 set(support_sources ${runtime_sources})
 list(REMOVE_ITEM support_sources ${loop_sources})

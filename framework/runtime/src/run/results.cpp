@@ -321,10 +321,9 @@ namespace {
 /// seconds: per variant, each seed's occurrences and reward sums per event in bins of
 /// intrinsic_bin_steps steps, and every occurrence of its first run (the one the figure shows).
 nlohmann::json intrinsic_bins(const manifest& m, const std::vector<run_result>& results) {
-  using json = nlohmann::json;
-  json events = json::array(); // in the order they first appear in intrinsic.csv.gz
+  nlohmann::json events = nlohmann::json::array(); // in the order they first appear in intrinsic.csv.gz
   std::set<std::string> seen;
-  json variants = json::array();
+  nlohmann::json variants = nlohmann::json::array();
   std::vector<std::ptrdiff_t> entry_of(m.variants.size(), -1);
   for (const run_result& r : results) {
     if (!r.ok) continue;
@@ -332,15 +331,15 @@ nlohmann::json intrinsic_bins(const manifest& m, const std::vector<run_result>& 
       entry_of[r.variant_index] = static_cast<std::ptrdiff_t>(variants.size());
       variants.push_back({{"name", m.variants[r.variant_index].variant},
                           {"steps", m.variants[r.variant_index].steps},
-                          {"seeds", json::array()},
+                          {"seeds", nlohmann::json::array()},
                           {"last_step", nullptr},
                           {"first_run", nullptr},
-                          {"events", json::object()}});
+                          {"events", nlohmann::json::object()}});
     }
-    json& variant = variants[static_cast<std::size_t>(entry_of[r.variant_index])];
+    nlohmann::json& variant = variants[static_cast<std::size_t>(entry_of[r.variant_index])];
     // The run Figure 2 shows: the variant's first with rows in intrinsic.csv.gz or evaluation.csv.
     const bool first = variant["first_run"].is_null() && (!r.intrinsic.empty() || !r.evaluation.empty());
-    if (first) variant["first_run"] = {{"seed", r.seed}, {"events", json::object()}};
+    if (first) variant["first_run"] = {{"seed", r.seed}, {"events", nlohmann::json::object()}};
     if (r.intrinsic.empty()) continue;
     variant["seeds"].push_back(r.seed);
     const std::int64_t steps = std::max<std::int64_t>(m.variants[r.variant_index].steps, 1);
@@ -362,16 +361,16 @@ nlohmann::json intrinsic_bins(const manifest& m, const std::vector<run_result>& 
       reward_sum[bin] += x.reward;
       last_step = std::max(last_step, x.step);
       if (first) {
-        json& shown = variant["first_run"]["events"][event];
-        if (shown.is_null()) shown = {{"step", json::array()}, {"reward", json::array()}};
+        nlohmann::json& shown = variant["first_run"]["events"][event];
+        if (shown.is_null()) shown = {{"step", nlohmann::json::array()}, {"reward", nlohmann::json::array()}};
         shown["step"].push_back(x.step);
         shown["reward"].push_back(x.reward);
       }
     }
     variant["last_step"] = last_step;
     for (const auto& [id, sums] : binned) {
-      json& event = variant["events"][event_name(r, id)];
-      if (event.is_null()) event = {{"seeds", json::array()}, {"occurrences", json::array()}, {"reward_sum", json::array()}};
+      nlohmann::json& event = variant["events"][event_name(r, id)];
+      if (event.is_null()) event = {{"seeds", nlohmann::json::array()}, {"occurrences", nlohmann::json::array()}, {"reward_sum", nlohmann::json::array()}};
       event["seeds"].push_back(r.seed);
       event["occurrences"].push_back(sums.first);
       event["reward_sum"].push_back(sums.second);
