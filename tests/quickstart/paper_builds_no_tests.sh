@@ -52,7 +52,7 @@ done
 # Nor does it compile anything of the other plugins.
 unused=$(grep '^plugins/' <<<"$outputs" | grep -vE "^($(IFS='|'; echo "${needed_dirs[*]}"))/" || true)
 [[ -z $unused ]] || { echo "the paper job builds files of plugins the manifest does not use:"; echo "$unused"; fail=1; }
-for script in imrl_plot.py imrl_compare.py imrl_option_use.py; do
+for script in imrl_plot.py imrl_compare.py imrl_results.py imrl_option_use.py; do
   grep -qF "share/imrl/$script" <<<"$commands" || { echo "the paper job does not copy $script"; fail=1; }
 done
 # No program but the host (test programs, fixtures, benchmarks), no Python package, and no test
