@@ -18,7 +18,7 @@ namespace {
 using json = nlohmann::json;
 
 constexpr std::uint64_t learner_seed = 3;
-constexpr std::uint64_t world_seed = 13;
+constexpr std::uint64_t training_world_seed = 13;
 constexpr std::int64_t training_steps = 3000;
 constexpr int evaluation_horizon = 60;
 
@@ -84,7 +84,7 @@ int evaluate(check_context& ctx, const learner& agent, std::uint64_t seed) {
 } // namespace
 
 child_outcome learner_actions(check_context& ctx) {
-  trained t(ctx, learner_seed, world_seed, actions_checked::yes);
+  trained t(ctx, learner_seed, training_world_seed, actions_checked::yes);
   try {
     static_cast<void>(train(t.driver, training_steps));
     const int skills = evaluate(ctx, t.driver.agent(), 99);
@@ -106,8 +106,8 @@ child_outcome learner_actions(check_context& ctx) {
 }
 
 child_outcome learner_determinism(check_context& ctx) {
-  trained a(ctx, learner_seed, world_seed);
-  trained b(ctx, learner_seed, world_seed);
+  trained a(ctx, learner_seed, training_world_seed);
+  trained b(ctx, learner_seed, training_world_seed);
   const auto one = train(a.driver, training_steps);
   const auto other = train(b.driver, training_steps);
   if (const auto at = first_difference(one, other))
@@ -119,8 +119,8 @@ child_outcome learner_determinism(check_context& ctx) {
 }
 
 child_outcome learner_evaluation(check_context& ctx) {
-  trained evaluated(ctx, learner_seed, world_seed);
-  trained plain(ctx, learner_seed, world_seed);
+  trained evaluated(ctx, learner_seed, training_world_seed);
+  trained plain(ctx, learner_seed, training_world_seed);
   const auto before_a = train(evaluated.driver, training_steps / 2);
   const auto before_b = train(plain.driver, training_steps / 2);
   if (first_difference(before_a, before_b))
@@ -155,11 +155,11 @@ child_outcome learner_evaluation(check_context& ctx) {
 child_outcome learner_predictor(check_context& ctx) {
   if (!ctx.provides(predictor_capability))
     return skip(fmt::format("the learner does not provide {}", predictor_capability));
-  trained t(ctx, learner_seed, world_seed);
-  trained plain(ctx, learner_seed, world_seed);
+  trained t(ctx, learner_seed, training_world_seed);
+  trained plain(ctx, learner_seed, training_world_seed);
   const environment_spec& spec = t.world->spec();
   const auto events = static_cast<event_id>(spec.events.size());
-  rng questions(world_seed);
+  rng questions(training_world_seed);
   for (std::int64_t i = 0; i < training_steps; ++i) {
     const action_id a = t.driver.step();
     const action_id b = plain.driver.step();
@@ -211,7 +211,7 @@ child_outcome learner_environments(check_context& ctx) {
     supported.push_back(id);
     try {
       ctx.set_partner_environment(entry.plugin);
-      trained t(ctx, learner_seed, world_seed, actions_checked::yes);
+      trained t(ctx, learner_seed, training_world_seed, actions_checked::yes);
       static_cast<void>(train(t.driver, training_steps));
       static_cast<void>(evaluate(ctx, t.driver.agent(), 99));
     } catch (const std::exception& e) {
