@@ -21,6 +21,7 @@ import json
 import os
 import pathlib
 import resource
+import shutil
 import statistics
 import subprocess
 import sys
@@ -87,13 +88,17 @@ def main(argv):
                str(motivation), "--no-plot"] + small, env=env)
         for _ in range(repetitions + 1):  # the first, untimed, warms the caches
             samples = []
+            # Each run writes a fresh run directory, as the commands are written (without --force,
+            # whose clearing of the earlier one would be timed too).
+            for stale in ("run20", "run100", "parts"):
+                shutil.rmtree(work / stale, ignore_errors=True)
             for name, command in (
-                    ("run20", [host, "run", manifest, "--out", str(work / "run20"), "--force"] + small),
-                    ("run100", [host, "run", manifest, "--out", str(work / "run100"), "--force",
-                                "--jobs", "2"] + many),
+                    ("run20", [host, "run", manifest, "--out", str(work / "run20")] + small),
+                    ("run100", [host, "run", manifest, "--out", str(work / "run100"), "--jobs", "2"]
+                     + many),
                     ("compare", [host, "compare", str(motivation)]),
-                    ("no_plot", [host, "run", manifest, "--out", str(work / "parts"), "--force",
-                                 "--no-plot"] + small),
+                    ("no_plot", [host, "run", manifest, "--out", str(work / "parts"), "--no-plot"]
+                     + small),
                     ("figures", [PYTHON, plot, str(work / "parts"), "--out", str(work / "figures")]),
                     ("imports", [PYTHON, "-c", f"import sys; sys.path.insert(0, {os.path.dirname(plot)!r}); "
                                  "import imrl_plot"])):
