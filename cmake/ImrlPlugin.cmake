@@ -8,8 +8,7 @@
 #                     IMRL_PLUGIN entry alias is its only exported symbol, and no undefined symbols;
 #                     once linked, the host checks its descriptor (the plugin.* and params.defaults
 #                     checks of the conformance suite, and that it declares KIND), and a plugin that
-#                     fails them fails its build. ENTRY compiles as the object library
-#                     imrl_<name>_entry.
+#                     fails them fails its build.
 # TESTS, when given and tests are on, become one GoogleTest executable linked to the static library.
 # A plugin small enough to live in its ENTRY file alone needs no SOURCES.
 # When tests are on, the plugin's conformance test <name>.conformance is registered with CTest:
@@ -35,12 +34,7 @@ function(imrl_add_plugin)
   endif()
 
   set(module imrl_${arg_NAME})
-  # The entry compiles in an object library of its own: the module depends on the host that checks
-  # it once linked, and a target's compiling waits for the targets it depends on, so in the module
-  # the entry would not start compiling before the host is built.
-  set(entry ${module}_entry)
-  add_library(${entry} OBJECT ${arg_ENTRY})
-  add_library(${module} MODULE $<TARGET_OBJECTS:${entry}>)
+  add_library(${module} MODULE ${arg_ENTRY})
   if(arg_SOURCES)
     set(impl imrl_${arg_NAME}_impl)
     add_library(${impl} STATIC ${arg_SOURCES})
@@ -55,12 +49,10 @@ function(imrl_add_plugin)
   else()
     set(impl imrl::sdk ${arg_LIBRARIES})
   endif()
-  target_link_libraries(${entry} PRIVATE ${impl})
-  target_compile_options(${entry} PRIVATE ${imrl_plugin_compile_options})
-  set_target_properties(${entry} PROPERTIES POSITION_INDEPENDENT_CODE ON CXX_VISIBILITY_PRESET hidden
-                        VISIBILITY_INLINES_HIDDEN ON)
   target_link_libraries(${module} PRIVATE ${impl})
-  set_target_properties(${module} PROPERTIES PREFIX "" LINKER_LANGUAGE CXX)
+  target_compile_options(${module} PRIVATE ${imrl_plugin_compile_options})
+  set_target_properties(${module} PROPERTIES PREFIX "" CXX_VISIBILITY_PRESET hidden
+                        VISIBILITY_INLINES_HIDDEN ON)
   if(CMAKE_SYSTEM_NAME STREQUAL "Linux")
     target_link_options(${module} PRIVATE -Wl,--no-undefined)
     # libstdc++ declares namespace std with default visibility, so its inline template statics and
@@ -72,7 +64,7 @@ function(imrl_add_plugin)
     set_property(TARGET ${module} APPEND PROPERTY LINK_DEPENDS ${exports})
   endif()
   if(TARGET imrl_warnings)
-    target_link_libraries(${entry} PRIVATE imrl_warnings)
+    target_link_libraries(${module} PRIVATE imrl_warnings)
   endif()
   if(DEFINED IMRL_PLUGIN_OUTPUT_DIR)
     set_target_properties(${module} PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${IMRL_PLUGIN_OUTPUT_DIR})
