@@ -502,7 +502,7 @@ def draw_all(jobs, costs=None):
     # garbage collection there would visit, and so copy, every one of them.
     gc.freeze()
     try:
-        return drawing_partner.fork(warm=False).share(jobs, costs)
+        return drawing_partner.fork(ahead=False).share(jobs, costs)
     finally:
         gc.unfreeze()
 
@@ -512,17 +512,19 @@ class drawing_partner:
     list (the same files give the same list) from a shared counter; the partner sends back what
     each of its jobs printed and returned, and ends with the list."""
 
-    def __init__(self, counter, connection, pid, role):
+    def __init__(self, counter, connection, pid, role, go=None):
         self.counter, self.connection, self.pid, self.role = counter, connection, pid, role
-        self.go = None  # a partner forked ahead: the pipe through which release() lets it begin
+        self.go = go  # a partner forked ahead: the pipe through which release() lets it begin
 
     @staticmethod
-    def fork(warm):
-        """Forks the partner; in the partner, returns its own side. With `warm`, the partner first
-        draws the warm-up figure, for its fonts."""
+    def fork(ahead):
+        """Forks the partner; in the partner, returns its own side. Forked `ahead` (of the run
+        directory's files), the partner draws the warm-up figure, for its fonts, then waits for
+        release() and returns only if it is to begin."""
         processes = multiprocessing.get_context("fork")
         counter = processes.Value("i", 0)
         receiving, sending = processes.Pipe(duplex=False)
+        wait, go = os.pipe() if ahead else (None, None)
         pid = os.fork()
         if pid == 0:
             receiving.close()
@@ -531,11 +533,18 @@ class drawing_partner:
             silent = os.open(os.devnull, os.O_WRONLY)
             os.dup2(silent, 1)
             os.dup2(silent, 2)
-            if warm:
+            if ahead:
+                os.close(go)
                 warm_up()
+                started = os.read(wait, 1) == b"1"
+                os.close(wait)
+                if not started:
+                    os._exit(0)
             return drawing_partner(counter, sending, 0, "partner")
         sending.close()
-        return drawing_partner(counter, receiving, pid, "leader")
+        if ahead:
+            os.close(wait)
+        return drawing_partner(counter, receiving, pid, "leader", go)
 
     def take(self):
         with self.counter.get_lock():
@@ -710,22 +719,13 @@ def wait_for_start():
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     warm_up()
     if DRAWING_PROCESSES > 1 and len(os.sched_getaffinity(0)) > 1:
-        wait, go = os.pipe()
         gc.freeze()  # for the partner, which would otherwise copy what it collects
-        partner = drawing_partner.fork(warm=True)
+        partner = drawing_partner.fork(ahead=True)
         gc.unfreeze()
-        if partner.role == "partner":
-            os.close(go)
-            started = os.read(wait, 1) == b"1"
-            os.close(wait)
-            if not started:
-                os._exit(0)
-            signal.signal(signal.SIGINT, signal.default_int_handler)
-            _partner = partner
-            return True
-        os.close(wait)
-        partner.go = go
         _partner = partner
+        if partner.role == "partner":  # released to begin
+            signal.signal(signal.SIGINT, signal.default_int_handler)
+            return True
     started = sys.stdin.readline() != ""
     if _partner is not None:
         _partner.release(started)

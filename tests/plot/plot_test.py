@@ -202,7 +202,9 @@ class figures_test(unittest.TestCase):
                     self.assertEqual(stream.read(8), PNG_MAGIC)
 
 
-class errors_test(unittest.TestCase):
+class one_run_case(unittest.TestCase):
+    """A test with a fresh run directory of one variant and one seed, self.run_dir."""
+
     def setUp(self):
         self.temporary = tempfile.TemporaryDirectory()
         self.run_dir = os.path.join(self.temporary.name, "run")
@@ -211,6 +213,8 @@ class errors_test(unittest.TestCase):
     def tearDown(self):
         self.temporary.cleanup()
 
+
+class errors_test(one_run_case):
     def assert_fails_with(self, fragments):
         result = run_plot(self.run_dir)
         self.assertEqual(result.returncode, 1)
@@ -248,16 +252,8 @@ class errors_test(unittest.TestCase):
         self.assert_fails_with([f"{path}:3:", "steps is 'twelve'"])
 
 
-class start_on_stdin_test(unittest.TestCase):
+class start_on_stdin_test(one_run_case):
     """The form in which imrl run starts the script while the runs run."""
-
-    def setUp(self):
-        self.temporary = tempfile.TemporaryDirectory()
-        self.run_dir = os.path.join(self.temporary.name, "run")
-        make_run_dir(self.run_dir, ["base"], {"count": 1, "root": 3}, [0])
-
-    def tearDown(self):
-        self.temporary.cleanup()
 
     def start(self, text):
         return subprocess.run([sys.executable, SCRIPT, self.run_dir, "--start-on-stdin"], input=text,
