@@ -78,7 +78,7 @@ void expect_identical(const run_result& a, const run_result& b) {
   ASSERT_EQ(a.reports.size(), b.reports.size());
   for (std::size_t i = 0; i < a.reports.size(); ++i) {
     EXPECT_EQ(a.reports[i].step, b.reports[i].step);
-    EXPECT_EQ(a.reports[i].json, b.reports[i].json);
+    EXPECT_TRUE(a.reports[i] == b.reports[i]) << "report " << i;
   }
 }
 
@@ -98,7 +98,9 @@ run_result awkward_result() {
   r.episodes = {{0, 0, 250, -2.49, 0.7071067811865476}, {1, 250, 3, 1.0, 0.0}};
   r.occupancy = {{0, -1, 7, 0}, {0, 0, 0, 0}, {1, 3, 1LL << 40, 2}};
   r.phase_rewards = {{-1, 0.0, 250}, {17, 2.5, 1000}};
-  r.reports = {{250, R"({"steps":250,"options":[{"event":"a,\"b\""}]})"}, {1234, ""}};
+  r.reports = {{250, {{"", {"steps"}, {"250"}}, {"options", {"event", "x"}, {"\"a,\"\"b\"\"\",", ",0.5"}}}},
+               {1234, {{"empty", {}, {}}}},
+               {1500, {}}};
   return r;
 }
 
@@ -151,7 +153,7 @@ TEST(RunRecord, RefusesDamageSayingWhat) {
   std::string format_one(8, '\0');
   format_one[0] = 1;
   EXPECT_EQ(decode_failure(resealed(bytes, 16, format_one), "base", 3),
-            "it has record format 1, and this imrl reads format 4");
+            "it has record format 1, and this imrl reads format 5");
   EXPECT_EQ(decode_failure(resealed(bytes, 8, "IMRL-RUN"), "base", 3), "it is not a run record");
   // A count claiming more rows than the record holds never allocates them.
   const std::string huge(8, '\xff');

@@ -85,15 +85,21 @@ TEST(LearnerReports, ScalarsGoToLearnerCsvAndEachTableToItsOwnFile) {
   std::vector<run_result> results(3);
   results[0].ok = true;
   results[0].seed = 4;
+  const auto report = [](std::int64_t step, std::string_view text) {
+    const nlohmann::json parsed = nlohmann::json::parse(text);
+    EXPECT_EQ(report_problem(parsed), std::nullopt) << text;
+    return digest_report(step, parsed);
+  };
   results[0].reports = {
-      {250, R"({"steps":250,"options":[{"event":"light_on","calls":0}],"option_calls":[]})"},
-      {500, R"({"steps":500,"options":[{"event":"light_on","calls":2},{"event":"a, \"b\"","calls":1,"x":0.5}]})"}};
+      report(250, R"({"steps":250,"options":[{"event":"light_on","calls":0}],"option_calls":[]})"),
+      report(500, R"({"steps":500,"options":[{"event":"light_on","calls":2},{"event":"a, \"b\"","calls":1,"x":0.5}]})")};
   results[1].variant_index = 1;
   results[1].ok = true;
-  results[1].reports = {{500, R"({"steps":500,"fresh":true,"options":[{"event":"bell","more":null}]})"}};
+  // Its columns are not the file's first: its cells are placed one by one.
+  results[1].reports = {report(500, R"({"steps":500,"fresh":true,"options":[{"event":"bell","more":null}]})")};
   results[2].variant_index = 1;
   results[2].seed = 1;
-  results[2].reports = {{500, R"({"steps":1,"options":[{"event":"failed runs are not written"}]})"}};
+  results[2].reports = {report(500, R"({"steps":1,"options":[{"event":"failed runs are not written"}]})")};
   write_learner_reports(dir, m, results);
   EXPECT_EQ(read_text(dir / "learner.csv"), "variant,seed,step,steps,fresh,phase\n"
                                             "paper,4,250,250,,main\n"
@@ -108,6 +114,33 @@ TEST(LearnerReports, ScalarsGoToLearnerCsvAndEachTableToItsOwnFile) {
                                                     "flat,0,500,,bell,,,main\n");
   EXPECT_EQ(read_text(dir / "learner_option_calls.csv"), "variant,seed,step,phase\n");
   std::filesystem::remove_all(dir);
+}
+
+TEST(LearnerReports, AReportIsDigestedIntoTheRowsOfItsFiles) {
+  const nlohmann::json parsed = {{"steps", 7},
+                                 {"ratio", std::numeric_limits<double>::infinity()},
+                                 {"done", false},
+                                 {"note", nullptr},
+                                 {"rows", {{{"b", -2}, {"a", "x,y"}}, {{"c", 2.5}, {"a", "say \"hi\""}}, nlohmann::json::object()}},
+                                 {"none", nlohmann::json::array()}};
+  ASSERT_EQ(report_problem(parsed), std::nullopt);
+  const learner_report digest = digest_report(40, parsed);
+  EXPECT_EQ(digest.step, 40);
+  ASSERT_EQ(digest.tables.size(), 3U);
+  // The scalars first, by name; a number that is not finite is empty, as JSON has it null.
+  EXPECT_EQ(digest.tables[0], (report_table{"", {"done", "note", "ratio", "steps"}, {"0,,,7"}}));
+  EXPECT_EQ(digest.tables[1], (report_table{"none", {}, {}}));
+  // Columns in the order the rows first give them, each row's by name.
+  EXPECT_EQ(digest.tables[2],
+            (report_table{"rows", {"a", "b", "c"}, {"\"x,y\",-2,", "\"say \"\"hi\"\"\",,2.5", ",,"}}));
+}
+
+TEST(LearnerReports, TextThatIsNotUtf8IsAProblem) {
+  EXPECT_EQ(report_problem({{"rows", {{{"name", "caf\xc3\xa9"}}}}}), std::nullopt);
+  EXPECT_EQ(report_problem({{"rows", {{{"name", "caf\xe9"}}}}}),
+            "table 'rows': column 'name' holds text that is not UTF-8");
+  EXPECT_EQ(report_problem({{"label", "\xc0\xaf"}}), "member 'label' holds text that is not UTF-8"); // overlong '/'
+  EXPECT_EQ(report_problem({{"label", "\xed\xa0\x80"}}), "member 'label' holds text that is not UTF-8"); // a surrogate
 }
 
 TEST(LearnerReports, NamesTheFilesItWrites) {

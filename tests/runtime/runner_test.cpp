@@ -473,7 +473,11 @@ TEST(Runner, RecordsTheLearnersReportAfterEveryEvaluationAndAtTheEnd) {
   for (std::size_t i = 0; i < 13; ++i)
     EXPECT_EQ(r.reports[i].step, 300 * static_cast<std::int64_t>(i + 1));
   EXPECT_EQ(r.reports.back().step, 4000);
-  const auto visited = [](const learner_report& x) { return nlohmann::json::parse(x.json).at("states_visited"); };
+  // The scalars come first, as one row; this learner reports states_visited only.
+  const auto visited = [](const learner_report& x) {
+    EXPECT_EQ(x.tables.at(0).columns, std::vector<std::string>{"states_visited"});
+    return std::stoll(x.tables.at(0).rows.at(0));
+  };
   EXPECT_LE(visited(r.reports.front()), visited(r.reports.back()));
   EXPECT_GT(visited(r.reports.back()), 1);
   // An evaluation on the last step gives the report at the end, once.
@@ -483,7 +487,7 @@ TEST(Runner, RecordsTheLearnersReportAfterEveryEvaluationAndAtTheEnd) {
   const run_result unevaluated = run_one(gridworld_experiment(false, false), 0, 0);
   ASSERT_EQ(unevaluated.reports.size(), 1U);
   EXPECT_EQ(unevaluated.reports[0].step, 4000);
-  EXPECT_EQ(unevaluated.reports[0].json, r.reports.back().json);
+  EXPECT_TRUE(unevaluated.reports[0].tables == r.reports.back().tables);
 }
 
 TEST(Runner, AnEmptyReportIsNotRecordedAndOneThatIsNotTablesFailsTheRun) {

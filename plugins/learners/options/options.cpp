@@ -581,10 +581,23 @@ std::unique_ptr<policy> options_learner::make_policy(const policy_request& reque
 
 nlohmann::json options_learner::report() const {
   // Tables of flat rows, which the host writes as tidy CSV: one row per option, and one per pair
-  // of a caller (the behaviour or another option) and an option it may have invoked.
+  // of a caller (the behaviour or another option) and an option it may have invoked. The host
+  // asks for a report after every evaluation: the rows are built member by member, as nested
+  // initializer lists would build and then copy every pair.
+  using object = nlohmann::json::object_t;
   const auto event_count = static_cast<std::size_t>(event_count_);
-  nlohmann::json options = nlohmann::json::array();
-  nlohmann::json calls = nlohmann::json::array();
+  nlohmann::json::array_t options;
+  nlohmann::json::array_t calls;
+  options.reserve(existing_.size());
+  calls.reserve(existing_.size() * existing_.size());
+  const auto call_row = [&calls](const std::string& caller, const std::string& callee, std::int64_t count) {
+    object row;
+    row.emplace("caller", caller);
+    row.emplace("callee", callee);
+    row.emplace("calls", count);
+    calls.emplace_back(std::move(row));
+  };
+  const std::string behavior = "behavior";
   existing_.for_each([&](event_id e) {
     const option_model& o = option(e);
     std::int64_t called = 0;
@@ -592,26 +605,32 @@ nlohmann::json options_learner::report() const {
       called += calls_[static_cast<std::size_t>(caller) * event_count + static_cast<std::size_t>(e)];
     });
     const std::string& name = env_.events[static_cast<std::size_t>(e)];
-    options.push_back({{"event", name},
-                       {"event_id", e},
-                       {"created_at_step", o.created_at_step},
-                       {"initiation_set_size", o.initiation_size},
-                       {"termination_states", o.terminations.size()},
-                       {"invocations", o.invocations},
-                       {"calls", called},
-                       {"steps_executed", o.steps_executed},
-                       {"model_updates", o.model_updates}});
-    calls.push_back({{"caller", "behavior"}, {"callee", name}, {"calls", o.invocations}});
+    object row;
+    row.emplace("event", name);
+    row.emplace("event_id", e);
+    row.emplace("created_at_step", o.created_at_step);
+    row.emplace("initiation_set_size", o.initiation_size);
+    row.emplace("termination_states", o.terminations.size());
+    row.emplace("invocations", o.invocations);
+    row.emplace("calls", called);
+    row.emplace("steps_executed", o.steps_executed);
+    row.emplace("model_updates", o.model_updates);
+    options.emplace_back(std::move(row));
+    call_row(behavior, name, o.invocations);
     existing_.for_each([&](event_id caller) {
       if (caller == e) return;
-      calls.push_back(
-          {{"caller", env_.events[static_cast<std::size_t>(caller)]},
-           {"callee", name},
-           {"calls", calls_[static_cast<std::size_t>(caller) * event_count + static_cast<std::size_t>(e)]}});
+      call_row(env_.events[static_cast<std::size_t>(caller)], name,
+               calls_[static_cast<std::size_t>(caller) * event_count + static_cast<std::size_t>(e)]);
     });
   });
-  return {{"steps", steps_},    {"episodes", episodes_}, {"decisions", decisions_}, {"option_count", existing_.size()},
-          {"options", options}, {"option_calls", calls}};
+  object report;
+  report.emplace("steps", steps_);
+  report.emplace("episodes", episodes_);
+  report.emplace("decisions", decisions_);
+  report.emplace("option_count", existing_.size());
+  report.emplace("options", std::move(options));
+  report.emplace("option_calls", std::move(calls));
+  return report;
 }
 
 // ---------------------------------------------------------------------------------------------

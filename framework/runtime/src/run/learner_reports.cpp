@@ -6,12 +6,10 @@
 #include <fmt/format.h>
 
 #include <algorithm>
-#include <atomic>
-#include <deque>
-#include <future>
+#include <cmath>
+#include <cstdint>
+#include <iterator>
 #include <map>
-#include <set>
-#include <thread>
 
 namespace imrl::runtime {
 namespace {
@@ -30,159 +28,169 @@ bool valid_name(std::string_view name) {
   });
 }
 
-std::optional<std::string> name_problem(std::string_view name, std::string_view where) {
-  if (!valid_name(name)) return fmt::format("{} '{}' is not a name of letters, digits and '_'", where, printable(name));
+// Every cell of every report is checked: `where` (a function giving the place's description) is
+// called only for a problem.
+template <class Where> std::optional<std::string> name_problem(std::string_view name, const Where& where) {
+  if (!valid_name(name))
+    return fmt::format("{} '{}' is not a name of letters, digits and '_'", where(), printable(name));
   if (name == "variant" || name == "seed" || name == "phase" || name == "step")
-    return fmt::format("{} '{}' is a column the host writes itself", where, name);
+    return fmt::format("{} '{}' is a column the host writes itself", where(), name);
   return std::nullopt;
 }
 
-/// RFC 4180 quoting where a text needs it.
-std::string csv_text(std::string_view s) {
-  if (s.find_first_of(",\"\n\r") == std::string_view::npos) return std::string(s);
-  std::string out = "\"";
+/// Appends `s` to `out`, with RFC 4180 quoting where it needs it.
+void append_csv_text(std::string& out, std::string_view s) {
+  if (s.find_first_of(",\"\n\r") == std::string_view::npos) {
+    out += s;
+    return;
+  }
+  out.push_back('"');
   for (const char c : s) {
     if (c == '"') out.push_back('"');
     out.push_back(c);
   }
   out.push_back('"');
-  return out;
 }
 
-/// A row of a report, as CSV text: (name, the cell's text) in the order of the names, as a parsed
-/// report's members (JSON objects, which sort their keys) are iterated. The names point into the
-/// reader's set of names: a report's rows repeat a few names many times.
-using cell_row = std::vector<std::pair<const std::string*, std::string>>;
-
-/// Sorts `row` by name and, where a name repeats, keeps its last value, as a parsed object would.
-void as_object(cell_row& row) {
-  std::stable_sort(row.begin(), row.end(), [](const auto& x, const auto& y) { return *x.first < *y.first; });
-  cell_row kept;
-  kept.reserve(row.size());
-  for (std::size_t i = 0; i < row.size(); ++i)
-    if (i + 1 == row.size() || *row[i + 1].first != *row[i].first) kept.push_back(std::move(row[i]));
-  row = std::move(kept);
+/// Whether `text` is UTF-8, as the result files are.
+bool is_utf8(std::string_view text) {
+  for (std::size_t i = 0; i < text.size();) {
+    const auto lead = static_cast<unsigned char>(text[i]);
+    const std::size_t length = lead < 0x80 ? 1 : (lead >> 5) == 0x6 ? 2 : (lead >> 4) == 0xE ? 3 : (lead >> 3) == 0x1E ? 4 : 0;
+    if (length == 0 || i + length > text.size()) return false;
+    std::uint32_t code = length == 1 ? lead : lead & (0x7FU >> length);
+    for (std::size_t k = 1; k < length; ++k) {
+      const auto next = static_cast<unsigned char>(text[i + k]);
+      if ((next >> 6) != 0x2) return false;
+      code = (code << 6) | (next & 0x3FU);
+    }
+    // Overlong forms, surrogates and what lies past Unicode are not UTF-8.
+    constexpr std::uint32_t least[] = {0, 0, 0x80, 0x800, 0x10000};
+    if (code < least[length] || (code >= 0xD800 && code <= 0xDFFF) || code > 0x10FFFF) return false;
+    i += length;
+  }
+  return true;
 }
 
-/// One report (report_problem found nothing wrong with it): its scalars and each table's rows,
-/// every cell already its CSV text.
-struct report_cells {
-  cell_row scalars;
-  std::map<std::string, std::vector<cell_row>> tables;
-};
+template <class Where> std::optional<std::string> cell_problem(const json& cell, const Where& where) {
+  if (!is_scalar(cell))
+    return fmt::format("{} holds {}; a cell is a number, a string, a boolean or null", where(), cell.type_name());
+  if (cell.is_string() && !is_utf8(cell.get_ref<const std::string&>()))
+    return fmt::format("{} holds text that is not UTF-8", where());
+  return std::nullopt;
+}
 
-/// Reads a report with the JSON library's event (SAX) interface into report_cells: most of the
-/// time of writing the reports' files was building and freeing the parsed documents, which this
-/// does not.
-class report_reader final : public nlohmann::json_sax<json> {
-public:
-  report_reader(report_cells& out, std::set<std::string, std::less<>>& names) : out_(out), names_(names) {}
+/// Appends the CSV text of `cell`, a scalar, to `out` (see report_table).
+void append_cell(std::string& out, const json& cell) {
+  switch (cell.type()) {
+  case json::value_t::boolean:
+    out.push_back(cell.get<bool>() ? '1' : '0');
+    break;
+  case json::value_t::number_integer:
+    fmt::format_to(std::back_inserter(out), "{}", cell.get<std::int64_t>());
+    break;
+  case json::value_t::number_unsigned:
+    fmt::format_to(std::back_inserter(out), "{}", cell.get<std::uint64_t>());
+    break;
+  case json::value_t::number_float:
+    // As JSON has it: a number that is not finite is null.
+    if (const double x = cell.get<double>(); std::isfinite(x)) fmt::format_to(std::back_inserter(out), "{}", x);
+    break;
+  case json::value_t::string:
+    append_csv_text(out, cell.get_ref<const std::string&>());
+    break;
+  default: // null, and nothing else: report_problem refuses the rest
+    break;
+  }
+}
 
-  bool null() override { return cell({}); }
-  bool boolean(bool value) override { return cell(value ? "1" : "0"); }
-  bool number_integer(number_integer_t value) override { return cell(fmt::format("{}", value)); }
-  bool number_unsigned(number_unsigned_t value) override { return cell(fmt::format("{}", value)); }
-  bool number_float(number_float_t value, const string_t&) override { return cell(fmt::format("{}", value)); }
-  bool string(string_t& value) override { return cell(csv_text(value)); }
-  bool binary(binary_t&) override { return unexpected(); }
-  bool key(string_t& name) override {
-    (depth_ == 1 ? member_ : column_) = &*names_.insert(name).first;
-    return true;
-  }
-  bool start_object(std::size_t) override {
-    if (depth_ != 0 && depth_ != 2) return unexpected();
-    if (depth_ == 2) row_.clear();
-    ++depth_;
-    return true;
-  }
-  bool end_object() override {
-    if (--depth_ == 2) {
-      as_object(row_);
-      out_.tables[*member_].push_back(std::move(row_));
-      row_.clear();
-    } else if (depth_ == 0) {
-      as_object(out_.scalars);
+/// The table named `name` whose rows are `rows`, JSON objects of scalars.
+report_table digest_table(std::string name, const json& rows) {
+  report_table table{std::move(name), {}, {}};
+  for (const json& row : rows)
+    for (const auto& [column, cell] : row.items())
+      if (std::find(table.columns.begin(), table.columns.end(), column) == table.columns.end())
+        table.columns.push_back(column);
+  table.rows.reserve(rows.size());
+  for (const json& row : rows) {
+    std::string text;
+    for (std::size_t i = 0; i < table.columns.size(); ++i) {
+      if (i != 0) text.push_back(',');
+      if (const auto cell = row.find(table.columns[i]); cell != row.end()) append_cell(text, *cell);
     }
-    return true;
+    table.rows.push_back(std::move(text));
   }
-  bool start_array(std::size_t) override {
-    if (depth_ != 1) return unexpected();
-    out_.tables[*member_]; // a table without rows still has its file
-    ++depth_;
-    return true;
-  }
-  bool end_array() override {
-    --depth_;
-    return true;
-  }
-  bool parse_error(std::size_t, const std::string&, const nlohmann::detail::exception& error) override {
-    throw user_error("learner.report", fmt::format("a learner's report is not JSON: {}", error.what()));
-  }
+  return table;
+}
 
-private:
-  bool cell(std::string text) {
-    if (depth_ == 1) {
-      out_.scalars.emplace_back(member_, std::move(text));
-    } else if (depth_ == 3) {
-      row_.emplace_back(column_, std::move(text));
-    } else {
-      return unexpected();
+/// Splits `row`, report_table cells joined by ',', into its `count` cells; a quoted cell may
+/// hold ','.
+std::vector<std::string_view> split_cells(std::string_view row, std::size_t count) {
+  std::vector<std::string_view> cells;
+  cells.reserve(count);
+  bool quoted = false;
+  std::size_t begin = 0;
+  for (std::size_t i = 0; i < row.size(); ++i) {
+    if (row[i] == '"') quoted = !quoted; // a doubled quote inside turns it off and on again
+    if (row[i] == ',' && !quoted) {
+      cells.push_back(row.substr(begin, i - begin));
+      begin = i + 1;
     }
-    return true;
   }
-  // report_problem checks every report as the learner gives it; this is not reached.
-  static bool unexpected() { throw std::logic_error("a learner's report has a shape report_problem refuses"); }
+  if (count != 0) cells.push_back(row.substr(begin));
+  if (cells.size() != count) throw std::logic_error("a digested report's row does not have its table's cells");
+  return cells;
+}
 
-  report_cells& out_;
-  std::set<std::string, std::less<>>& names_;
-  int depth_ = 0;
-  const std::string* member_ = nullptr;
-  const std::string* column_ = nullptr;
-  cell_row row_;
-};
-
-/// One file's rows so far and the columns they use, in the order the columns first appeared.
+/// One file's columns, in the order they first appear in any run's report, and its text.
 struct table_text {
   std::vector<std::string> columns;
   std::map<std::string, std::size_t, std::less<>> index;
-  struct row_text {
-    std::string prefix;                    // variant,seed,step
-    std::vector<const std::string*> cells; // one per column, null for none
-    const std::string* phase;
-  };
-  std::vector<row_text> rows;
+  std::string text;
 
-  void add(std::string prefix, const cell_row& row, const std::string& phase) {
-    std::vector<const std::string*> cells(columns.size(), nullptr);
-    for (const auto& [name, text] : row) {
-      auto [at, fresh] = index.try_emplace(*name, columns.size());
-      if (fresh) {
-        columns.push_back(*name);
-        cells.push_back(nullptr);
-      }
-      cells[at->second] = &text;
-    }
-    rows.push_back({std::move(prefix), std::move(cells), &phase});
+  void add_columns(const std::vector<std::string>& names) {
+    for (const std::string& name : names)
+      if (index.try_emplace(name, columns.size()).second) columns.push_back(name);
   }
 
   /// The phase comes last, after the report's own columns, as in the other result files, where
   /// it was added after the columns that scripts already read by position.
-  [[nodiscard]] std::string text() const {
-    std::string out = "variant,seed,step";
+  void add_header() {
+    text = "variant,seed,step";
     for (const std::string& c : columns)
-      out += "," + c;
-    out += ",phase\n";
-    for (const row_text& row : rows) {
-      out += row.prefix;
-      for (std::size_t i = 0; i < columns.size(); ++i) {
-        out += ',';
-        if (i < row.cells.size() && row.cells[i] != nullptr) out += *row.cells[i];
+      text += "," + c;
+    text += ",phase\n";
+  }
+
+  /// Appends the rows of `table`, each after `prefix` (variant,seed,step) and before `phase`.
+  void add_rows(std::string_view prefix, const report_table& table, std::string_view phase) {
+    // A report that gives the file's first columns, in order, as the runs of one learner do, has
+    // rows that need only the cells of the columns it lacks.
+    bool leading = true;
+    for (std::size_t i = 0; i < table.columns.size() && leading; ++i)
+      leading = index.find(table.columns[i])->second == i;
+    std::vector<std::string_view> cells(columns.size());
+    for (const std::string& row : table.rows) {
+      text += prefix;
+      if (leading) {
+        if (!table.columns.empty()) {
+          text.push_back(',');
+          text += row;
+        }
+        text.append(columns.size() - table.columns.size(), ',');
+      } else {
+        std::fill(cells.begin(), cells.end(), std::string_view());
+        const std::vector<std::string_view> given = split_cells(row, table.columns.size());
+        for (std::size_t i = 0; i < given.size(); ++i) cells[index.find(table.columns[i])->second] = given[i];
+        for (const std::string_view cell : cells) {
+          text.push_back(',');
+          text += cell;
+        }
       }
-      out += ',';
-      out += *row.phase;
-      out += '\n';
+      text.push_back(',');
+      text += phase;
+      text.push_back('\n');
     }
-    return out;
   }
 };
 
@@ -191,21 +199,42 @@ struct table_text {
 std::optional<std::string> report_problem(const json& report) {
   if (!report.is_object()) return fmt::format("a report must be a JSON object, not {}", report.type_name());
   for (const auto& [name, value] : report.items()) {
-    if (auto problem = name_problem(name, "member")) return problem;
-    if (is_scalar(value)) continue;
+    if (auto problem = name_problem(name, [] { return std::string("member"); })) return problem;
+    if (is_scalar(value)) {
+      if (auto problem = cell_problem(value, [&name] { return fmt::format("member '{}'", name); })) return problem;
+      continue;
+    }
     if (!value.is_array()) return fmt::format("member '{}' is an object; a member is a scalar or a table", name);
     for (const json& row : value) {
       if (!row.is_object())
         return fmt::format("table '{}' holds {}; a table is an array of objects (rows)", name, row.type_name());
       for (const auto& [column, cell] : row.items()) {
-        if (auto problem = name_problem(column, fmt::format("table '{}': column", name))) return problem;
-        if (!is_scalar(cell))
-          return fmt::format("table '{}': column '{}' holds {}; a cell is a number, a string, a boolean or null", name,
-                             column, cell.type_name());
+        if (auto problem = name_problem(column, [&name] { return fmt::format("table '{}': column", name); }))
+          return problem;
+        if (auto problem =
+                cell_problem(cell, [&name, &column] { return fmt::format("table '{}': column '{}'", name, column); }))
+          return problem;
       }
     }
   }
   return std::nullopt;
+}
+
+learner_report digest_report(std::int64_t step, const json& report) {
+  learner_report digest{step, {}};
+  report_table scalars{"", {}, {""}};
+  for (const auto& [name, value] : report.items()) {
+    if (value.is_array()) {
+      digest.tables.push_back(digest_table(name, value));
+      continue;
+    }
+    std::string& cells = scalars.rows.front();
+    if (!scalars.columns.empty()) cells.push_back(',');
+    append_cell(cells, value);
+    scalars.columns.push_back(name);
+  }
+  if (!scalars.columns.empty()) digest.tables.insert(digest.tables.begin(), std::move(scalars));
+  return digest;
 }
 
 bool is_learner_report_file(std::string_view name) {
@@ -216,53 +245,30 @@ bool is_learner_report_file(std::string_view name) {
 
 void write_learner_reports(const std::filesystem::path& dir, const manifest& m,
                            const std::vector<run_result>& results) {
-  // Reading the reports is most of this function's time, and each run's on its own: the runs are
-  // read on every core, then their rows gathered in order. The cells stay in place while the
-  // tables point into them.
-  std::vector<std::vector<report_cells>> read_reports(results.size());
-  std::deque<std::set<std::string, std::less<>>> names; // one per reading thread
-  std::atomic<std::size_t> next_run{0};
-  const auto read_runs = [&](std::set<std::string, std::less<>>& thread_names) {
-    for (std::size_t i = next_run++; i < results.size(); i = next_run++) {
-      if (!results[i].ok) continue;
-      read_reports[i].resize(results[i].reports.size());
-      for (std::size_t k = 0; k < results[i].reports.size(); ++k) {
-        report_reader reader(read_reports[i][k], thread_names);
-        json::sax_parse(results[i].reports[k].json, &reader);
-      }
-    }
-  };
-  names.emplace_back();
-  std::vector<std::future<void>> helpers;
-  for (unsigned k = 1; k < std::thread::hardware_concurrency(); ++k)
-    helpers.push_back(std::async(std::launch::async, read_runs, std::ref(names.emplace_back())));
-  read_runs(names.front());
-  for (std::future<void>& helper : helpers) helper.get();
+  // Every file's columns first, so that each row is written once, whole.
+  std::map<std::string, table_text> files; // by table name: "" is learner.csv
+  for (const run_result& r : results)
+    if (r.ok)
+      for (const learner_report& report : r.reports)
+        for (const report_table& table : report.tables) files[table.name].add_columns(table.columns);
+  for (auto& [name, file] : files) file.add_header();
 
-  std::optional<table_text> scalars;
-  std::map<std::string, table_text> tables;
   const std::vector<phase_index> phases = phase_indices(m);
-  for (std::size_t run = 0; run < results.size(); ++run) {
-    const run_result& r = results[run];
+  std::string prefix;
+  for (const run_result& r : results) {
     if (!r.ok) continue;
-    for (std::size_t k = 0; k < r.reports.size(); ++k) {
-      const report_cells& report = read_reports[run][k];
-      const std::int64_t step = r.reports[k].step;
-      const std::string prefix = fmt::format("{},{},{}", m.variants[r.variant_index].variant, r.seed, step);
-      const std::string& phase = phases[r.variant_index].ending_at(step);
-      for (const auto& [name, rows] : report.tables) {
-        table_text& table = tables[name];
-        for (const cell_row& row : rows) table.add(prefix, row, phase);
-      }
-      if (!report.scalars.empty()) {
-        if (!scalars) scalars.emplace();
-        scalars->add(prefix, report.scalars, phase);
-      }
+    for (const learner_report& report : r.reports) {
+      prefix.clear();
+      fmt::format_to(std::back_inserter(prefix), "{},{},{}", m.variants[r.variant_index].variant, r.seed,
+                     report.step);
+      const std::string& phase = phases[r.variant_index].ending_at(report.step);
+      for (const report_table& table : report.tables) files[table.name].add_rows(prefix, table, phase);
     }
   }
-  if (scalars) write_file_atomically(dir / scalars_file, scalars->text());
-  for (const auto& [name, table] : tables)
-    write_file_atomically(dir / fmt::format("{}{}{}", table_prefix, name, csv_extension), table.text());
+  for (const auto& [name, file] : files)
+    write_file_atomically(dir / (name.empty() ? std::string(scalars_file)
+                                              : fmt::format("{}{}{}", table_prefix, name, csv_extension)),
+                          file.text);
 }
 
 } // namespace imrl::runtime

@@ -24,7 +24,7 @@ using json = nlohmann::json;
 
 // Bumped whenever the record layout changes: a store written by another version is refused, not
 // misread.
-constexpr std::uint32_t record_format = 4;
+constexpr std::uint32_t record_format = 5;
 constexpr std::string_view record_magic = "imrl-run";
 constexpr std::uint32_t sweep_format = 1;
 // A saved record is packed: this magic, the record's size (8 bytes) and the record compressed
@@ -298,7 +298,14 @@ std::string_view encode_run_into(std::string& buffer, const run_result& r, std::
                      record_writer::text_size(r.error) + 2 * word + word;
   for (const std::string& name : r.event_names) size += record_writer::text_size(name);
   size += word;
-  for (const learner_report& x : r.reports) size += word + record_writer::text_size(x.json);
+  for (const learner_report& x : r.reports) {
+    size += 2 * word;
+    for (const report_table& t : x.tables) {
+      size += record_writer::text_size(t.name) + 2 * word;
+      for (const std::string& column : t.columns) size += record_writer::text_size(column);
+      for (const std::string& row : t.rows) size += record_writer::text_size(row);
+    }
+  }
   size += word + r.intrinsic.size() * intrinsic_row_bytes + word + word + r.intrinsic_raw.size() * sizeof(double) +
           word + r.evaluation.size() * evaluation_row_bytes + word + r.episodes.size() * episode_row_bytes + word +
           r.occupancy.size() * occupancy_row_bytes + word + r.phase_rewards.size() * phase_reward_bytes;
@@ -353,7 +360,14 @@ std::string_view encode_run_into(std::string& buffer, const run_result& r, std::
   w.u64(r.reports.size());
   for (const learner_report& x : r.reports) {
     w.i64(x.step);
-    w.text(x.json);
+    w.u64(x.tables.size());
+    for (const report_table& t : x.tables) {
+      w.text(t.name);
+      w.u64(t.columns.size());
+      for (const std::string& column : t.columns) w.text(column);
+      w.u64(t.rows.size());
+      for (const std::string& row : t.rows) w.text(row);
+    }
   }
   return w.finish();
 }
@@ -475,7 +489,14 @@ run_result decode_run(std::string_view bytes, std::string_view variant, std::uin
   r.reports.resize(in.count(2 * sizeof(std::uint64_t)));
   for (learner_report& x : r.reports) {
     x.step = in.i64();
-    x.json = in.text();
+    x.tables.resize(in.count(3 * sizeof(std::uint64_t)));
+    for (report_table& t : x.tables) {
+      t.name = in.text();
+      t.columns.resize(in.count(sizeof(std::uint64_t)));
+      for (std::string& column : t.columns) column = in.text();
+      t.rows.resize(in.count(sizeof(std::uint64_t)));
+      for (std::string& row : t.rows) row = in.text();
+    }
   }
   if (!in.at_end()) throw std::runtime_error("it has bytes after its last field");
   return r;

@@ -346,7 +346,7 @@ void record_report(const learner& agent, std::string_view learner_id, std::int64
   if (std::optional<std::string> problem = report_problem(report))
     throw plugin_error(std::string(learner_id), "report", "returned a report the host cannot write: " + *problem,
                        step);
-  out.push_back({step, report.dump()});
+  out.push_back(digest_report(step, report));
 }
 
 /// Thrown out of train() when a stop is requested; run_one turns it into an interrupted result.

@@ -45,11 +45,24 @@ struct occupancy_row {
   std::uint32_t phase = 0; ///< index into the experiment's phases_of(): the late steps of that phase
 };
 
-/// What the learner said it had learned (learner::report()) at one point of training: learner.csv
-/// and learner_<table>.csv.
+/// One table of a learner's report as its CSV file takes it: the columns in the order they first
+/// appear in its rows (each row's in the order of its JSON object, by name), and each row's cells
+/// under them as CSV text joined by ','. A cell the row does not give is empty, as is a null or a
+/// number that is not finite; a boolean is 1 or 0.
+struct report_table {
+  std::string name; ///< the report's member that holds the table; "" for the report's scalars
+  std::vector<std::string> columns;
+  std::vector<std::string> rows;
+  bool operator==(const report_table&) const = default;
+};
+
+/// What the learner said it had learned (learner::report()) at one point of training, digested
+/// where it is made into rows of learner.csv (the scalars, one row) and of learner_<table>.csv
+/// (each table): writing the files then only places rows, and a run's record stores no JSON.
 struct learner_report {
-  std::int64_t step; ///< training steps taken before the report
-  std::string json;  ///< the report, as JSON text
+  std::int64_t step = 0;            ///< training steps taken before the report
+  std::vector<report_table> tables; ///< the scalars first when there are any, then the tables by name
+  bool operator==(const learner_report&) const = default;
 };
 
 /// What the extrinsic reward (the world's, or its task's) of one phase of a run came to.
