@@ -10,6 +10,10 @@
 #include <cstdint>
 #include <iterator>
 #include <map>
+#include <stdexcept>
+#include <string>
+#include <string_view>
+#include <vector>
 
 namespace imrl::runtime {
 namespace {
