@@ -202,7 +202,11 @@ struct table_text {
 
 std::optional<std::string> report_problem(const json& report) {
   if (!report.is_object()) return fmt::format("a report must be a JSON object, not {}", report.type_name());
-  for (const auto& [name, value] : report.items()) {
+  // Named references rather than structured bindings: lambdas capture them (clang 14 cannot
+  // capture a binding).
+  for (const auto& member : report.items()) {
+    const std::string& name = member.key();
+    const json& value = member.value();
     if (auto problem = name_problem(name, [] { return std::string("member"); })) return problem;
     if (is_scalar(value)) {
       if (auto problem = cell_problem(value, [&name] { return fmt::format("member '{}'", name); })) return problem;
@@ -212,7 +216,9 @@ std::optional<std::string> report_problem(const json& report) {
     for (const json& row : value) {
       if (!row.is_object())
         return fmt::format("table '{}' holds {}; a table is an array of objects (rows)", name, row.type_name());
-      for (const auto& [column, cell] : row.items()) {
+      for (const auto& entry : row.items()) {
+        const std::string& column = entry.key();
+        const json& cell = entry.value();
         if (auto problem = name_problem(column, [&name] { return fmt::format("table '{}': column", name); }))
           return problem;
         if (auto problem =
