@@ -116,6 +116,23 @@ TEST(LearnerReports, ScalarsGoToLearnerCsvAndEachTableToItsOwnFile) {
   std::filesystem::remove_all(dir);
 }
 
+TEST(LearnerReports, ASweepPointsNameIsQuotedAsInTheOtherFiles) {
+  const auto dir = std::filesystem::temp_directory_path() / ("imrl-point-reports-" + std::to_string(::getpid()));
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  manifest m;
+  m.variants.resize(1);
+  m.variants[0].variant = "gamma=0.8,tau=0.25"; // a point of a sweep over two settings
+  std::vector<run_result> results(1);
+  results[0].ok = true;
+  results[0].reports = {digest_report(250, {{"steps", 250}, {"options", {{{"event", "bell"}}}}})};
+  write_learner_reports(dir, m, results);
+  EXPECT_EQ(read_text(dir / "learner.csv"), "variant,seed,step,steps,phase\n\"gamma=0.8,tau=0.25\",0,250,250,main\n");
+  EXPECT_EQ(read_text(dir / "learner_options.csv"),
+            "variant,seed,step,event,phase\n\"gamma=0.8,tau=0.25\",0,250,bell,main\n");
+  std::filesystem::remove_all(dir);
+}
+
 TEST(LearnerReports, AReportIsDigestedIntoTheRowsOfItsFiles) {
   const nlohmann::json parsed = {{"steps", 7},
                                  {"ratio", std::numeric_limits<double>::infinity()},

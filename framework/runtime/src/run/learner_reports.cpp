@@ -1,5 +1,7 @@
 #include "learner_reports.hpp"
 
+#include "csv_text.hpp"
+
 #include <imrl/runtime/errors.hpp>
 #include <imrl/runtime/results.hpp>
 
@@ -40,20 +42,6 @@ template <class Where> std::optional<std::string> name_problem(std::string_view 
   if (name == "variant" || name == "seed" || name == "phase" || name == "step")
     return fmt::format("{} '{}' is a column the host writes itself", where(), name);
   return std::nullopt;
-}
-
-/// Appends `s` to `out`, with RFC 4180 quoting where it needs it.
-void append_csv_text(std::string& out, std::string_view s) {
-  if (s.find_first_of(",\"\n\r") == std::string_view::npos) {
-    out += s;
-    return;
-  }
-  out.push_back('"');
-  for (const char c : s) {
-    if (c == '"') out.push_back('"');
-    out.push_back(c);
-  }
-  out.push_back('"');
 }
 
 /// Whether `text` is UTF-8, as the result files are.
@@ -101,7 +89,7 @@ void append_cell(std::string& out, const json& cell) {
     if (const double x = cell.get<double>(); std::isfinite(x)) fmt::format_to(std::back_inserter(out), "{}", x);
     break;
   case json::value_t::string:
-    append_csv_text(out, cell.get_ref<const std::string&>());
+    append_csv_field(out, cell.get_ref<const std::string&>());
     break;
   default: // null, and nothing else: report_problem refuses the rest
     break;
@@ -269,8 +257,8 @@ void write_learner_reports(const std::filesystem::path& dir, const manifest& m,
     if (!r.ok) continue;
     for (const learner_report& report : r.reports) {
       prefix.clear();
-      fmt::format_to(std::back_inserter(prefix), "{},{},{}", m.variants[r.variant_index].variant, r.seed,
-                     report.step);
+      append_csv_field(prefix, m.variants[r.variant_index].variant);
+      fmt::format_to(std::back_inserter(prefix), ",{},{}", r.seed, report.step);
       const std::string& phase = phases[r.variant_index].ending_at(report.step);
       for (const report_table& table : report.tables) files[table.name].add_rows(prefix, table, phase);
     }

@@ -1,6 +1,7 @@
 #include <imrl/runtime/results.hpp>
 #include <imrl/runtime/sha256.hpp>
 
+#include "csv_text.hpp"
 #include "learner_reports.hpp"
 
 #include <fmt/compile.h>
@@ -22,18 +23,6 @@ namespace {
 constexpr std::size_t acquisition_window = 10;
 constexpr std::size_t acquisition_needed = 8;
 constexpr std::size_t final_window = 20;
-
-/// RFC 4180 quoting, for the free-text fields (reasons) and variant names (a sweep's hold commas).
-std::string csv_field(std::string_view s) {
-  if (s.find_first_of(",\"\n\r") == std::string_view::npos) return std::string(s);
-  std::string out = "\"";
-  for (char c : s) {
-    if (c == '"') out.push_back('"');
-    out.push_back(c);
-  }
-  out.push_back('"');
-  return out;
-}
 
 const std::string& event_name(const run_result& r, event_id e) { return r.event_names.at(static_cast<std::size_t>(e)); }
 
