@@ -91,8 +91,10 @@ void append_cell(std::string& out, const json& cell) {
   case json::value_t::string:
     append_csv_field(out, cell.get_ref<const std::string&>());
     break;
-  default: // null, and nothing else: report_problem refuses the rest
+  case json::value_t::null:
     break;
+  default:
+    throw std::logic_error("a report's cell is not a scalar: report_problem refuses such a report");
   }
 }
 
@@ -161,7 +163,7 @@ struct table_text {
     bool leading = true;
     for (std::size_t i = 0; i < table.columns.size() && leading; ++i)
       leading = index.find(table.columns[i])->second == i;
-    std::vector<std::string_view> cells(columns.size());
+    std::vector<std::string_view> cells;
     for (const std::string& row : table.rows) {
       text += prefix;
       if (leading) {
@@ -171,7 +173,7 @@ struct table_text {
         }
         text.append(columns.size() - table.columns.size(), ',');
       } else {
-        std::fill(cells.begin(), cells.end(), std::string_view());
+        cells.assign(columns.size(), std::string_view());
         const std::vector<std::string_view> given = split_cells(row, table.columns.size());
         for (std::size_t i = 0; i < given.size(); ++i) cells[index.find(table.columns[i])->second] = given[i];
         for (const std::string_view cell : cells) {
