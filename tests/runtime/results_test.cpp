@@ -53,9 +53,16 @@ TEST(Quantile, InterpolatesLinearlyAndTreatsInfinityAsLargest) {
   EXPECT_TRUE(std::isnan(quantile({}, 0.5)));
 }
 
-TEST(WriteFileAtomically, ReplacesTheFileAndLeavesNoTemporary) {
-  const auto dir = std::filesystem::temp_directory_path() / ("imrl-atomic-" + std::to_string(::getpid()));
+/// A new empty folder for one test, named for it and this process.
+std::filesystem::path empty_dir(const std::string& name) {
+  const auto dir = std::filesystem::temp_directory_path() / (name + "-" + std::to_string(::getpid()));
+  std::filesystem::remove_all(dir);
   std::filesystem::create_directories(dir);
+  return dir;
+}
+
+TEST(WriteFileAtomically, ReplacesTheFileAndLeavesNoTemporary) {
+  const auto dir = empty_dir("imrl-atomic");
   write_file_atomically(dir / "x.csv", "old\n");
   write_file_atomically(dir / "x.csv", "new\n");
   std::ifstream in(dir / "x.csv");
@@ -75,9 +82,7 @@ std::string read_text(const std::filesystem::path& file) {
 }
 
 TEST(LearnerReports, ScalarsGoToLearnerCsvAndEachTableToItsOwnFile) {
-  const auto dir = std::filesystem::temp_directory_path() / ("imrl-reports-" + std::to_string(::getpid()));
-  std::filesystem::remove_all(dir);
-  std::filesystem::create_directories(dir);
+  const auto dir = empty_dir("imrl-reports");
   manifest m;
   m.variants.resize(2);
   m.variants[0].variant = "paper";
@@ -117,9 +122,7 @@ TEST(LearnerReports, ScalarsGoToLearnerCsvAndEachTableToItsOwnFile) {
 }
 
 TEST(LearnerReports, ASweepPointsNameIsQuotedAsInTheOtherFiles) {
-  const auto dir = std::filesystem::temp_directory_path() / ("imrl-point-reports-" + std::to_string(::getpid()));
-  std::filesystem::remove_all(dir);
-  std::filesystem::create_directories(dir);
+  const auto dir = empty_dir("imrl-point-reports");
   manifest m;
   m.variants.resize(1);
   m.variants[0].variant = "gamma=0.8,tau=0.25"; // a point of a sweep over two settings
