@@ -44,6 +44,15 @@ struct step_result {
   bool truncated = false;  ///< cut short (time limit, kidnap): call reset() before stepping again
 };
 
+/// What an environment object yields: its descriptor's `yields`, less state ids when its spec
+/// declares no states. A world whose tabular view depends on its parameters (imrl/minigrid-v1 has
+/// state ids only for fixed layouts) says in its descriptor that it can yield them, and each
+/// object's spec says whether this one does.
+[[nodiscard]] constexpr std::uint32_t instance_yields(std::uint32_t descriptor_yields,
+                                                      const environment_spec& spec) noexcept {
+  return spec.state_count > 0 ? descriptor_yields : descriptor_yields & ~observation_parts::state_ids;
+}
+
 /// A world. Single-threaded: one object is used by one thread at a time; distinct objects are
 /// independent and may be used concurrently.
 class environment {

@@ -136,11 +136,11 @@ child_outcome environment_spec_fields(check_context& ctx) {
   note_call("spec()");
   const environment_spec& s = env->spec();
   std::vector<std::string> problems;
-  // A world without a tabular view (its descriptor's yields omits state ids) declares no states.
+  // A world without a tabular view (its descriptor's yields omits state ids) declares no states; one
+  // that can yield them may declare none for some parameters (instance_yields), never fewer.
   const std::uint32_t yields = ctx.plugin().descriptor().yields;
   const bool tabular = (yields & observation_parts::state_ids) != 0;
-  if (tabular && s.state_count <= 0)
-    problems.push_back(fmt::format("state_count is {}; a world that yields state ids has at least 1", s.state_count));
+  if (s.state_count < 0) problems.push_back(fmt::format("state_count is {}; it cannot be negative", s.state_count));
   if (!tabular && s.state_count != 0)
     problems.push_back(fmt::format("state_count is {}; a world that yields no state ids declares 0", s.state_count));
   if (((yields & observation_parts::sparse_features) != 0) != (s.sparse_features > 0))

@@ -208,9 +208,13 @@ child_outcome learner_environments(check_context& ctx) {
     // one the manifest check refuses without a representation: not this learner's to support.
     if (d.reads != observation_parts::none && (entry.plugin->descriptor().yields & d.reads) == 0) continue;
     const std::string id(entry.plugin->id());
-    supported.push_back(id);
     try {
       ctx.set_partner_environment(entry.plugin);
+      // With its default parameters a world may yield less than it can (instance_yields).
+      if (d.reads != observation_parts::none &&
+          (instance_yields(entry.plugin->descriptor().yields, ctx.make_learner_world()->spec()) & d.reads) == 0)
+        continue;
+      supported.push_back(id);
       trained t(ctx, learner_seed, training_world_seed, actions_checked::yes);
       static_cast<void>(train(t.driver, training_steps));
       static_cast<void>(evaluate(ctx, t.driver.agent(), 99));

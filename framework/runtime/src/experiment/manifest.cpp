@@ -356,10 +356,11 @@ std::string with_example(std::string_view example) {
 
 /// Refuses an experiment in which a learner, a signal or the representation reads none of the
 /// observation parts it is given: the layer is given the world's, the learner the layer's (the
-/// world's without a layer), each signal both.
-void check_observation_parts(const experiment& e, const manifest_checker& check) {
+/// world's without a layer), each signal both. The world's are what its object yields with these
+/// parameters (instance_yields).
+void check_observation_parts(const experiment& e, const manifest_checker& check, plugin_cache& plugins) {
   const auto& env = e.environment;
-  const std::uint32_t world_yields = env.library->descriptor().yields;
+  const std::uint32_t world_yields = instance_yields(env.library->descriptor().yields, plugins.spec_of(env, check));
   const auto met = [](std::uint32_t reads, std::uint32_t given) {
     return reads == observation_parts::none || (reads & given) != 0;
   };
@@ -475,7 +476,7 @@ experiment resolve_experiment(const json& doc, std::string variant, const manife
 
   if (!ok) check.abandon();
   check_capabilities(e, check);
-  check_observation_parts(e, check);
+  check_observation_parts(e, check, plugins);
   if (doc.contains("phases")) resolve_phases(doc, e, check, plugins);
   return e;
 }

@@ -133,20 +133,19 @@ run_components::run_components(const experiment& exp, const phase_settings& firs
 }
 
 /// Refuses a world's spec that the run cannot use, or that contradicts what its descriptor says
-/// every observation holds: state ids exactly when state_count > 0, sparse features exactly when
-/// sparse_features > 0.
+/// every observation holds: state ids only when the descriptor yields them, sparse features exactly
+/// when sparse_features > 0.
 void check_spec(const environment_spec& spec, std::uint32_t yields, std::string_view env_id) {
   auto fail = [&](const std::string& what) { throw plugin_error(std::string(env_id), "spec", what); };
   if (spec.action_count <= 0) fail("declares no actions");
   if (spec.events.size() > static_cast<std::size_t>(max_events)) {
     fail(fmt::format("declares {} salient events; at most {} are supported", spec.events.size(), max_events));
   }
-  const bool states = (yields & observation_parts::state_ids) != 0;
-  if (states != (spec.state_count > 0))
-    fail(states ? "declares no states (state_count 0), but its descriptor says it yields state ids"
-                : fmt::format("declares {} states, but its descriptor says it yields no state ids (state_count must "
-                              "be 0)",
-                              spec.state_count));
+  // A world may yield state ids for some parameters only (see instance_yields); it never declares
+  // states its descriptor does not say it can yield.
+  if ((yields & observation_parts::state_ids) == 0 && spec.state_count > 0)
+    fail(fmt::format("declares {} states, but its descriptor says it yields no state ids (state_count must be 0)",
+                     spec.state_count));
   const bool sparse = (yields & observation_parts::sparse_features) != 0;
   if (sparse != (spec.sparse_features > 0))
     fail(sparse ? "declares no sparse features (sparse_features 0), but its descriptor says it yields them"
@@ -162,6 +161,10 @@ void check_encoding_spec(const encoding_spec& spec, std::uint32_t yields, std::s
   as_world.action_count = 1;
   as_world.sparse_features = spec.sparse_features;
   check_spec(as_world, yields, layer_id);
+  // Unlike a world's, a layer's state ids do not depend on its parameters.
+  if ((yields & observation_parts::state_ids) != 0 && spec.state_count == 0)
+    throw plugin_error(std::string(layer_id), "spec",
+                       "declares no states (state_count 0), but its descriptor says it yields state ids");
 }
 
 event_set whole_catalogue(event_id event_count) {

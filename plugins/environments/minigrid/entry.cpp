@@ -1,0 +1,3 @@
+#include "minigrid.hpp"
+
+IMRL_PLUGIN(imrl::minigrid::descriptor())
