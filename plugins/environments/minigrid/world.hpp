@@ -83,6 +83,7 @@ struct item {
   std::uint8_t colour = 0;
   std::uint8_t contents = 0; ///< a box's contents: an item slot, or 0 when empty
   std::int32_t position = 0; ///< a cell index, carried, in_box or gone
+  friend bool operator==(const item&, const item&) = default;
 };
 
 enum class task_kind : std::uint8_t {

@@ -433,7 +433,11 @@ child_outcome params_rejected(check_context& ctx) {
     }
     if (p.type != param_type::array && p.type != param_type::object) continue;
     for (const json& value : p.type == param_type::array ? malformed_arrays() : malformed_objects()) {
-      const json params = ctx.params(json{{p.name, value}});
+      // The defaults with this one value in place: the host would hold it (its type is right) and
+      // leave it to the plugin, but an environment's factory already runs while the host checks a
+      // manifest, so the host is not asked here.
+      json params = ctx.params();
+      params[p.name] = value;
       try {
         static_cast<void>(create_with_factory(ctx, params));
       } catch (const std::invalid_argument& e) {
