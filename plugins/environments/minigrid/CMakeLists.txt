@@ -14,7 +14,7 @@ if(TARGET imrl AND (NOT DEFINED IMRL_BUILD_TESTS OR IMRL_BUILD_TESTS))
     set(minigrid_check_timeout --timeout ${IMRL_CHECK_TIMEOUT})
   endif()
   add_test(NAME minigrid.conformance_fixed_layouts
-           COMMAND imrl check ${minigrid_check_timeout} --params [=[{"env": "KeyCorridorS3R3", "layout_seeds": [1, 2, 3]}]=]
+           COMMAND imrl check ${minigrid_check_timeout} --params [=[{"env": "DoorKey-6x6", "layout_seeds": [1, 2, 3]}]=]
                    $<TARGET_FILE:imrl_minigrid>)
   set_tests_properties(minigrid.conformance_fixed_layouts PROPERTIES ENVIRONMENT "IMRL_PLUGIN_PATH=")
 endif()

@@ -40,9 +40,9 @@ constexpr param_spec schema[] = {
     {.name = "layout_seeds",
      .type = param_type::array,
      .default_json = "[]",
-     .description = "Layout seeds the episodes cycle through in order, as Farama's ReseedWrapper does: each "
-                    "seed's layout is generated once by the family's rules. Gives state ids. []: a new layout "
-                    "each episode from the environment's random stream"},
+     .description = "Layout seeds the episodes cycle through in order, as Farama's ReseedWrapper does, starting "
+                    "at the reset seed modulo their number: each seed's layout is generated once by the family's "
+                    "rules. Gives state ids. []: a new layout each episode from the environment's random stream"},
     {.name = "max_steps",
      .type = param_type::integer,
      .default_json = "0",
@@ -139,7 +139,9 @@ observation minigrid_environment::current_observation() noexcept {
 observation minigrid_environment::reset(std::optional<std::uint64_t> seed) {
   if (seed) {
     rng_.reseed(*seed);
-    next_layout_ = 0;
+    // Fixed layouts are cycled through in order, from a place the seed chooses, so the runs of
+    // different seeds do not all meet the same layout first.
+    if (!config_.starts.empty()) next_layout_ = static_cast<std::size_t>(*seed % config_.starts.size());
   }
   if (config_.starts.empty()) {
     world_ = generate(*config_.world_family, rng_);

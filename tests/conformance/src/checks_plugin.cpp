@@ -470,8 +470,14 @@ child_outcome params_bounds(check_context& ctx) {
       try {
         params = ctx.params(json{{p.name, value}});
       } catch (const runtime::user_error& e) {
-        problems.push_back(fmt::format("the host refuses {}, which the schema allows: {}", shown, e.what()));
-        continue;
+        // An environment's factory runs while the host checks a manifest, so what the factory
+        // refuses the host refuses too; the factory is then asked directly, to see how it refuses.
+        if (d.kind != plugin_kind::environment || e.id() != "plugin.exception") {
+          problems.push_back(fmt::format("the host refuses {}, which the schema allows: {}", shown, e.what()));
+          continue;
+        }
+        params = ctx.params();
+        params[p.name] = value;
       }
       try {
         if (!create_with_factory(ctx, params)) {

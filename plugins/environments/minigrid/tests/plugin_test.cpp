@@ -129,22 +129,27 @@ TEST(Plugin, StateIdsTellApartStatesThatDifferInAnyPart) {
   EXPECT_EQ(distinct.size(), layouts.size()) << "one state, two ids";
 }
 
-TEST(Plugin, LayoutSeedsAreCycledInOrderAndEachIsGeneratedOnce) {
-  minigrid_environment env(config_from_json(params({{"layout_seeds", {4, 9}}})));
+TEST(Plugin, LayoutSeedsAreCycledInOrderFromWhereTheResetSeedSays) {
+  minigrid_environment env(config_from_json(params({{"layout_seeds", {4, 9, 5}}})));
   rng four(4);
   rng nine(9);
+  rng five(5);
   const world a = generate(*find_family("DoorKey-8x8"), four);
   const world b = generate(*find_family("DoorKey-8x8"), nine);
+  const world c = generate(*find_family("DoorKey-8x8"), five);
   ASSERT_NE(a, b);
   env.reset(0);
   EXPECT_EQ(env.current(), a);
   env.reset();
   EXPECT_EQ(env.current(), b);
   env.reset();
-  EXPECT_EQ(env.current(), a);
+  EXPECT_EQ(env.current(), c);
   env.reset();
-  env.reset(0);
-  EXPECT_EQ(env.current(), a) << "a seeded reset starts the cycle again";
+  EXPECT_EQ(env.current(), a);
+  env.reset(7); // 7 mod 3: the second
+  EXPECT_EQ(env.current(), b);
+  env.reset();
+  EXPECT_EQ(env.current(), c);
 }
 
 TEST(Plugin, TooManyStatesAreRefusedWithTheirCount) {
