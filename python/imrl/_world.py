@@ -41,6 +41,7 @@ class World(*_bases):
     def __init__(self, id, representation=None, **params):
         layer, layer_params = _layer_request(representation)
         super().__init__(_registry.get(), id, params, layer, layer_params)
+        self._made = True
         self._np_random = None
         self._np_random_seed = None
         self.action_space = Discrete(int(self.action_count))
@@ -112,6 +113,10 @@ class World(*_bases):
         self._close()
 
     def __str__(self):
+        # A world whose plugin refused its parameters has no C++ object behind it, and a traceback
+        # that shows its frame (pytest's does) still asks for its text.
+        if not self.__dict__.get("_made", False):
+            return "<World, not made>"
         if self.representation is None:
             return f"<World {self.id}>"
         return f"<World {self.id} representation={self.representation}>"

@@ -23,7 +23,7 @@ foreach(name IN ITEMS unit_scale reads_sparse)
   target_link_options(${target} PRIVATE -Wl,--no-undefined)
 endforeach()
 
-foreach(group IN ITEMS worlds representations runs signals)
+foreach(group IN ITEMS worlds representations runs signals minigrid)
   set(plugin_path "")
   if(group STREQUAL "representations")
     set(plugin_path ${python_fixture_dir})

@@ -16,7 +16,16 @@ from imrl._world import Box, Discrete, MultiBinary  # gymnasium's where it is im
 PLUGINS = [p for p in imrl.plugins() if p["status"] == "ok"]
 WORLDS = sorted(p["id"] for p in PLUGINS if p["kind"] == "environment" and p["id"].startswith("imrl/"))
 LAYERS = sorted(p["id"] for p in PLUGINS if p["kind"] == "representation" and p["id"].startswith("imrl/"))
+# A layer's defaults over every feature, except where they make too many cells: MiniGrid's 148
+# features are gridded by the cell ahead and the heading.
+LAYER_OVER = {("imrl/minigrid-v1", "imrl/grid-v1"): {
+    "plugin": "imrl/grid-v1",
+    "params": {"features": [{"name": "view_3_5_object", "bins": 11}, {"name": "direction", "bins": 4}]}}}
 PAIRS = [(world, layer) for world in WORLDS for layer in LAYERS]
+
+
+def layer_for(world, layer):
+    return LAYER_OVER.get((world, layer), layer)
 
 # A grid over continuous playworld: manifests/continuous-playworld.json's 1,800 cells.
 CELLS = [("x", 10), ("y", 5), ("heading_cos", 3), ("heading_sin", 3), ("light", 2), ("door", 2)]
@@ -67,7 +76,7 @@ def check_observation(env, obs, info):
 
 @pytest.mark.parametrize("world, layer", PAIRS)
 def test_spaces_follow_what_the_layer_yields(world, layer):
-    env = imrl.make(world, representation=layer)
+    env = imrl.make(world, representation=layer_for(world, layer))
     assert env.representation == layer
     encoding = env.encoding
     space = env.observation_space
@@ -85,7 +94,7 @@ def test_spaces_follow_what_the_layer_yields(world, layer):
 
 @pytest.mark.parametrize("world, layer", PAIRS)
 def test_step_types_and_bounds(world, layer):
-    env = imrl.make(world, representation=layer)
+    env = imrl.make(world, representation=layer_for(world, layer))
     obs, info = env.reset(seed=1)
     check_observation(env, obs, info)
     for _ in range(300):
@@ -104,7 +113,8 @@ def test_step_types_and_bounds(world, layer):
 
 @pytest.mark.parametrize("world, layer", PAIRS)
 def test_seeded_resets_reproduce(world, layer):
-    first_env, again_env = imrl.make(world, representation=layer), imrl.make(world, representation=layer)
+    first_env = imrl.make(world, representation=layer_for(world, layer))
+    again_env = imrl.make(world, representation=layer_for(world, layer))
     first, again = rollout(first_env, 7, 300), rollout(again_env, 7, 300)
     assert len(first) == len(again)
     for (obs_a, reward_a, info_a), (obs_b, reward_b, info_b) in zip(first, again):
