@@ -134,10 +134,29 @@ std::string format_parameters(const plugin_descriptor& d) {
   out += '\n';
   if (d.params.empty()) return out + "no parameters\n";
   std::vector<std::vector<std::string>> rows{{"NAME", "TYPE", "DEFAULT", "RANGE", "UNIT", "DESCRIPTION"}};
-  for (const param_spec& p : d.params)
-    rows.push_back({text(p.name), std::string(to_string(p.type)), text(p.default_json), range_of(p), text(p.unit),
+  // A long list of choices would push every description off the screen: it follows the table.
+  constexpr std::size_t widest_range = 40;
+  std::string long_choices;
+  for (const param_spec& p : d.params) {
+    std::string range = range_of(p);
+    if (p.type == param_type::string && range.size() > widest_range) {
+      std::string listed = "  ";
+      for (std::string_view rest = range; !rest.empty();) {
+        const std::size_t bar = rest.find('|');
+        const std::string_view choice = rest.substr(0, bar);
+        const std::size_t line_start = listed.rfind('\n') == std::string::npos ? 0 : listed.rfind('\n') + 1;
+        if (listed.size() > 2) listed += listed.size() - line_start + choice.size() + 2 > 100 ? ",\n  " : ", ";
+        listed += choice;
+        rest = bar == std::string_view::npos ? std::string_view() : rest.substr(bar + 1);
+      }
+      const auto count = static_cast<std::size_t>(std::count(range.begin(), range.end(), '|')) + 1;
+      long_choices += fmt::format("\n{} is one of:\n{}\n", text(p.name), listed);
+      range = fmt::format("one of {}, below", count);
+    }
+    rows.push_back({text(p.name), std::string(to_string(p.type)), text(p.default_json), std::move(range), text(p.unit),
                     text(p.description)});
-  return out + aligned(rows);
+  }
+  return out + aligned(rows) + long_choices;
 }
 
 } // namespace imrl::registry

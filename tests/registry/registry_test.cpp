@@ -339,6 +339,30 @@ TEST(FormatParameters, SaysWhenThereAreNone) {
                                                   "state_ids, sparse_features\n\nno parameters\n");
 }
 
+TEST(FormatParameters, ListsALongChoiceBelowTheTableWrapped) {
+  static constexpr imrl::param_spec params[] = {
+      {.name = "world",
+       .type = imrl::param_type::string,
+       .default_json = "\"first-choice\"",
+       .choices = "first-choice|second-choice|third-choice|fourth-choice|fifth-choice|sixth-choice|seventh-choice|"
+                  "eighth-choice",
+       .description = "which world"},
+  };
+  imrl::plugin_descriptor d;
+  d.kind = imrl::plugin_kind::learner;
+  d.id = "test/many-v1";
+  d.version = "1.0.0";
+  d.summary = "Many worlds";
+  d.params = params;
+  EXPECT_EQ(imrl::registry::format_parameters(d),
+            "test/many-v1  learner  1.0.0  Many worlds\nprovides: nothing\nneeds: nothing\nreads: state_ids\n\n"
+            "NAME   TYPE    DEFAULT         RANGE            UNIT  DESCRIPTION\n"
+            "world  string  \"first-choice\"  one of 8, below        which world\n"
+            "\nworld is one of:\n"
+            "  first-choice, second-choice, third-choice, fourth-choice, fifth-choice, sixth-choice,\n"
+            "  seventh-choice, eighth-choice\n");
+}
+
 TEST(EntryStatus, ReadsAsOkOrBroken) {
   EXPECT_EQ(imrl::registry::to_string(entry_status::ok), "ok");
   EXPECT_EQ(imrl::registry::to_string(entry_status::broken), "broken");
