@@ -210,10 +210,14 @@ child_outcome learner_environments(check_context& ctx) {
     const std::string id(entry.plugin->id());
     try {
       ctx.set_partner_environment(entry.plugin);
-      // With its default parameters a world may yield less than it can (instance_yields).
-      if (d.reads != observation_parts::none &&
-          (instance_yields(entry.plugin->descriptor().yields, ctx.make_learner_world()->spec()) & d.reads) == 0)
-        continue;
+      try {
+        static_cast<void>(ctx.make_learner_world());
+      } catch (const runtime::user_error& e) {
+        // With its default parameters a world may yield less than it can (instance_yields); the
+        // manifest check then refuses it for this learner as it does a world that never yields it.
+        if (e.id() == "manifest.reads") continue;
+        throw;
+      }
       supported.push_back(id);
       trained t(ctx, learner_seed, training_world_seed, actions_checked::yes);
       static_cast<void>(train(t.driver, training_steps));
