@@ -5,7 +5,7 @@ set(fuzz_plugins imrl_gridworld_impl imrl_playworld_impl imrl_playroom_impl imrl
                  imrl_salient_novelty_impl imrl_surprise_impl imrl_learning_progress_impl imrl_none_impl
                  imrl_continuous_playworld_impl imrl_linear_q_lambda_impl imrl_grid_impl imrl_tile_coding_impl
                  imrl_growing_map_impl imrl_event_novelty_impl imrl_rnd_impl imrl_forward_model_impl imrl_iac_impl
-                 imrl_episodic_novelty_impl imrl_hash_count_impl)
+                 imrl_episodic_novelty_impl imrl_hash_count_impl imrl_minigrid_impl)
 set(fuzz_definitions IMRL_FUZZ_REGRESSIONS="${CMAKE_CURRENT_SOURCE_DIR}/regressions"
                      IMRL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 

@@ -26,6 +26,7 @@
 #include <iac.hpp>
 #include <learning_progress.hpp>
 #include <linear_q_lambda.hpp>
+#include <minigrid.hpp>
 #include <none.hpp>
 #include <options.hpp>
 #include <playroom.hpp>
@@ -61,7 +62,7 @@ public:
           &none::descriptor(), &continuous_playworld::descriptor(), &linear_q_lambda::descriptor(),
           &grid::descriptor(), &tile_coding::descriptor(), &growing_map::descriptor(), &event_novelty::descriptor(),
           &rnd::descriptor(), &forward_model::descriptor(), &iac::descriptor(), &episodic_novelty::descriptor(),
-          &hash_count::descriptor()})
+          &hash_count::descriptor(), &minigrid::descriptor()})
       plugins_.emplace(d->id, runtime::loaded_plugin::from_descriptor(*d));
   }
   void append_search_path(const std::vector<std::filesystem::path>&) override {}

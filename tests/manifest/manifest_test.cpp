@@ -7,6 +7,8 @@
 
 #include <array>
 #include <filesystem>
+#include <memory>
+#include <optional>
 #include <fstream>
 #include <stdexcept>
 #include <string>
@@ -24,9 +26,25 @@ using imrl::runtime::manifest_source;
 using imrl::runtime::user_error;
 using nlohmann::json;
 
-// Resolving a manifest creates no objects (but the world of a task, below), so these factories are
-// never called; a descriptor needs the one matching its kind to pass the loader's checks.
-std::unique_ptr<imrl::environment> no_environment(const json&) { return nullptr; }
+/// A world as small as a spec: resolving a manifest makes a world only to read its spec (its events
+/// for a task, whether it yields the state ids a tabular reader needs) and never steps it.
+class spec_only_world final : public imrl::environment {
+public:
+  spec_only_world() {
+    spec_.state_count = 1;
+    spec_.action_count = 1;
+  }
+  [[nodiscard]] const imrl::environment_spec& spec() const noexcept override { return spec_; }
+  imrl::observation reset(std::optional<std::uint64_t>) override { throw std::logic_error("never stepped"); }
+  imrl::step_result step(imrl::action_id) override { throw std::logic_error("never stepped"); }
+
+private:
+  imrl::environment_spec spec_;
+};
+
+// Resolving a manifest creates no learner, signal or layer, so these factories are never called; a
+// descriptor needs the one matching its kind to pass the loader's checks.
+std::unique_ptr<imrl::environment> make_spec_only_world(const json&) { return std::make_unique<spec_only_world>(); }
 std::unique_ptr<imrl::learner> no_learner(const json&, const imrl::learner_context&) { return nullptr; }
 std::unique_ptr<imrl::motivation> no_motivation(const json&, const imrl::motivation_context&) { return nullptr; }
 std::unique_ptr<imrl::representation> no_representation(const json&, const imrl::representation_context&) {
@@ -98,7 +116,7 @@ plugin_descriptor make_descriptor(plugin_kind kind, const char* id, std::span<co
   d.version = "1.0.0";
   d.summary = "A stand-in for resolving manifests";
   d.params = params;
-  if (kind == plugin_kind::environment) d.make_environment = no_environment;
+  if (kind == plugin_kind::environment) d.make_environment = make_spec_only_world;
   if (kind == plugin_kind::learner) d.make_learner = no_learner;
   if (kind == plugin_kind::motivation) d.make_motivation = no_motivation;
   if (kind == plugin_kind::representation) d.make_representation = no_representation;

@@ -360,10 +360,21 @@ std::string with_example(std::string_view example) {
 /// parameters (instance_yields).
 void check_observation_parts(const experiment& e, const manifest_checker& check, plugin_cache& plugins) {
   const auto& env = e.environment;
-  const std::uint32_t world_yields = instance_yields(env.library->descriptor().yields, plugins.spec_of(env, check));
   const auto met = [](std::uint32_t reads, std::uint32_t given) {
     return reads == observation_parts::none || (reads & given) != 0;
   };
+  std::uint32_t world_yields = env.library->descriptor().yields;
+  // Whether this world object yields state ids is its spec's to say (instance_yields): the world is
+  // made to read it only when some reader would go without them.
+  if ((world_yields & observation_parts::state_ids) != 0) {
+    const std::uint32_t without_states = world_yields & ~observation_parts::state_ids;
+    const std::uint32_t layer = e.representation ? e.representation->library->descriptor().yields : 0U;
+    bool states_matter = e.representation ? !met(e.representation->library->descriptor().reads, without_states)
+                                          : !met(e.learner.library->descriptor().reads, without_states);
+    for (const component& signal : e.motivation)
+      states_matter |= !met(signal.library->descriptor().reads, without_states | layer);
+    if (states_matter) world_yields = instance_yields(world_yields, plugins.spec_of(env, check));
+  }
   const std::string world = fmt::format("environment {}", env.plugin);
   if (e.representation) {
     const component& layer = *e.representation;
