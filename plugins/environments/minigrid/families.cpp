@@ -631,6 +631,18 @@ point grid_size(const family& f) {
 
 std::span<const family> families() noexcept { return family_list; }
 
+bool has_own_task(const family& f) noexcept {
+  switch (f.kind) {
+  case generator_kind::key_corridor:
+  case generator_kind::unlock:
+  case generator_kind::unlock_pickup:
+  case generator_kind::blocked_unlock_pickup:
+  case generator_kind::obstructed_maze_1d:
+  case generator_kind::obstructed_maze_full: return true;
+  default: return false;
+  }
+}
+
 const family* find_family(std::string_view name) noexcept {
   for (const family& f : family_list)
     if (f.name == name) return &f;

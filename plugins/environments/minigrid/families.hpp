@@ -47,6 +47,9 @@ struct family {
 [[nodiscard]] std::span<const family> families() noexcept;
 /// The family named `name`, or nullptr.
 [[nodiscard]] const family* find_family(std::string_view name) noexcept;
+/// Whether success in `f` is a task of its own (picking up the target, opening the door) rather
+/// than entering a goal cell.
+[[nodiscard]] bool has_own_task(const family& f) noexcept;
 /// A new layout of `f` from `random`, step count 0.
 [[nodiscard]] world generate(const family& f, rng& random);
 

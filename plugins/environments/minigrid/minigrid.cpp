@@ -117,8 +117,13 @@ minigrid_environment::minigrid_environment(minigrid_config config) : config_(std
                                                   channel_names[c],
                                               0.0, channel_high[c]});
   spec_.features.push_back(feature_spec{"direction", 0.0, 3.0});
+  bool own_task = config_.starts.empty() && has_own_task(*config_.world_family);
+  for (const world& start : config_.starts) own_task |= start.task() != task_kind::goal;
   const auto names = event_names();
-  spec_.events.assign(names.begin(), names.end());
+  const std::size_t reported = own_task ? names.size() : names.size() - 1; // task_success is the last
+  static_assert(task_success == event_count - 1);
+  spec_.events.assign(names.begin(), names.begin() + static_cast<std::ptrdiff_t>(reported));
+  event_mask_ = (std::uint64_t{1} << reported) - 1;
   if (!config_.starts.empty()) {
     try {
       states_.emplace(config_.starts, config_.max_states);
@@ -169,7 +174,7 @@ step_result minigrid_environment::step(action_id action) {
   step_result result;
   result.obs = current_observation();
   result.reward_ext = outcome.reward;
-  result.events = event_set(outcome.events);
+  result.events = event_set(outcome.events & event_mask_);
   result.terminated = outcome.terminated;
   result.truncated = outcome.truncated;
   if (result.terminated || result.truncated) phase_ = phase::ended;

@@ -52,6 +52,9 @@ private:
   environment_spec spec_;
   std::optional<state_index> states_;
   world world_;
+  /// The events this world reports: all but task_success where success is entering the goal, which
+  /// `goal` already says (an options learner would otherwise learn the same skill twice).
+  std::uint64_t event_mask_ = 0;
   std::size_t layout_ = 0;      ///< which of config_.starts this episode began from
   std::size_t next_layout_ = 0;
   phase phase_ = phase::before_reset;

@@ -64,6 +64,27 @@ TEST(Plugin, TheSpecIsTheViewThenTheDirectionWithTheirBounds) {
   EXPECT_EQ(s.state_count, 0) << "a new layout each episode has no state ids";
 }
 
+TEST(Plugin, TaskSuccessIsAnEventOnlyWhereSuccessIsNotTheGoal) {
+  const auto events_of = [](const char* env) {
+    return minigrid_environment(config_from_json(params({{"env", env}}))).spec().events;
+  };
+  const std::vector<std::string> door_key = events_of("DoorKey-8x8");
+  EXPECT_EQ(door_key.size(), 12U);
+  EXPECT_EQ(door_key.back(), "lava");
+  EXPECT_EQ(events_of("KeyCorridorS3R1").back(), "task_success");
+  EXPECT_EQ(events_of("Unlock").back(), "task_success");
+  // The goal step of a goal world reports goal alone.
+  minigrid_environment env(config_from_json(params({{"env", "Empty-5x5"}})));
+  env.reset(1);
+  env.step(2);
+  env.step(2);
+  env.step(1);
+  env.step(2);
+  const step_result last = env.step(2);
+  ASSERT_TRUE(last.terminated);
+  EXPECT_EQ(last.events.bits(), std::uint64_t{1} << reached_goal);
+}
+
 TEST(Plugin, ABadLayoutIsRefusedNamingWhereItIsWrong) {
   json layout = first_doorkey_layout();
   layout["agent"] = {0, 0, 0};
