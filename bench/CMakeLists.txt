@@ -2,12 +2,12 @@
 # measured both through the plugin libraries and linked in from the plugins' static libraries, so
 # the cost of the plugin boundary is a ratio measured in one run.
 add_executable(imrl_bench main.cpp benchmarks.cpp measure.cpp event_grid.cpp signals.cpp cluster.cpp continuous.cpp
-                          layers.cpp)
+                          layers.cpp minigrid_bench.cpp)
 set_target_properties(imrl_bench PROPERTIES OUTPUT_NAME imrl-bench)
 target_link_libraries(imrl_bench PRIVATE imrl::registry imrl::runtime imrl_playworld_impl imrl_options_impl
                       imrl_salient_novelty_impl imrl_continuous_playworld_impl imrl_grid_impl
-                      imrl_tile_coding_impl imrl_growing_map_impl imrl_linear_q_lambda_impl CLI11::CLI11
-                      imrl_warnings)
+                      imrl_tile_coding_impl imrl_growing_map_impl imrl_linear_q_lambda_impl imrl_minigrid_impl
+                      CLI11::CLI11 imrl_warnings)
 target_compile_definitions(imrl_bench PRIVATE IMRL_PLUGIN_RELDIR="${IMRL_PLUGIN_RELDIR}"
                            IMRL_BENCH_MANIFEST="${PROJECT_SOURCE_DIR}/manifests/playworld.json"
                            IMRL_BENCH_BUILD_TYPE="${CMAKE_BUILD_TYPE}"

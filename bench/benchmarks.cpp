@@ -4,6 +4,7 @@
 #include "event_grid.hpp"
 #include "signals.hpp"
 #include "layers.hpp"
+#include "minigrid_bench.hpp"
 
 #include <imrl/random.hpp>
 #include <imrl/registry/registry.hpp>
@@ -292,6 +293,8 @@ const std::vector<group>& groups() {
        continuous_rates},
       {"layers", "tile-coding-v1, linear-q-lambda-v1 over 8 tilings, growing-map-v1 at 100 to 10,000 nodes",
        layer_rates},
+      {"minigrid", "imrl/minigrid-v1: random steps with the view on 3 worlds, each family's reset, against Farama's",
+       minigrid_rates},
   };
   return all;
 }

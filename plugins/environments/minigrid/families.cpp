@@ -259,9 +259,11 @@ public:
 
   void connect_all() {
     const int start = id(b_.agent.x / (size_ - 1), b_.agent.y / (size_ - 1));
+    bool changed = true; // the rooms reachable change only when a door is added
     for (int iterations = 0;; ++iterations) {
       if (iterations > 5000) throw placement_failed{};
-      if (reachable_from(start) == rooms_.size()) return;
+      if (changed && reachable_from(start) == rooms_.size()) return;
+      changed = false;
       const int i = b_.rand_int(0, cols_);
       const int j = b_.rand_int(0, rows_);
       const int k = b_.rand_int(0, 4);
@@ -271,6 +273,7 @@ public:
       if (r.locked || rooms_[static_cast<std::size_t>(r.neighbours[ku])].locked) continue;
       const std::uint8_t c = colour_draw_order[static_cast<std::size_t>(b_.rand_int(0, colour_count))];
       add_door(i, j, k, c, false);
+      changed = true;
     }
   }
 
@@ -393,10 +396,9 @@ bool place_room(builder& b, int rooms_left, std::vector<chained_room>& rooms, in
   rooms.push_back({top, {size_x, size_y}, entry});
   if (rooms_left == 1) return true;
   for (int attempt = 0; attempt < 8; ++attempt) {
-    std::vector<int> walls;
-    for (int w = 0; w < 4; ++w)
-      if (w != entry_wall) walls.push_back(w);
-    const int exit_wall = walls[static_cast<std::size_t>(b.rand_int(0, 3))];
+    // The three walls other than the entry's, in order (no allocation in this innermost loop).
+    const int pick = b.rand_int(0, 3);
+    const int exit_wall = pick < entry_wall ? pick : pick + 1;
     point exit;
     if (exit_wall == 0) exit = {top.x + size_x - 1, top.y + b.rand_int(1, size_y - 1)};
     else if (exit_wall == 1) exit = {top.x + b.rand_int(1, size_x - 1), top.y + size_y - 1};
@@ -411,11 +413,14 @@ void multi_room(builder& b, const family& f) {
   const int width = b.grid().width();
   const int rooms_wanted = b.rand_int(f.p[0], f.p[1] + 1);
   std::vector<chained_room> rooms;
+  std::vector<chained_room> attempt;
+  rooms.reserve(static_cast<std::size_t>(rooms_wanted));
+  attempt.reserve(static_cast<std::size_t>(rooms_wanted));
   while (static_cast<int>(rooms.size()) < rooms_wanted) {
-    std::vector<chained_room> attempt;
+    attempt.clear();
     const point entry{b.rand_int(0, width - 2), b.rand_int(0, width - 2)};
     place_room(b, rooms_wanted, attempt, f.p[2], 2, entry);
-    if (attempt.size() > rooms.size()) rooms = std::move(attempt);
+    if (attempt.size() > rooms.size()) rooms.swap(attempt);
   }
   std::optional<std::uint8_t> previous_colour;
   for (std::size_t k = 0; k < rooms.size(); ++k) {
@@ -430,10 +435,11 @@ void multi_room(builder& b, const family& f) {
     }
     if (k > 0) {
       // sorted(set(COLOR_NAMES) - {previous}): the alphabetical list without the previous colour.
-      std::vector<std::uint8_t> choices;
+      std::array<std::uint8_t, colour_count> choices{};
+      int count = 0;
       for (const colour c : colour_draw_order)
-        if (!previous_colour || c != *previous_colour) choices.push_back(c);
-      const std::uint8_t c = choices[static_cast<std::size_t>(b.rand_int(0, static_cast<int>(choices.size())))];
+        if (!previous_colour || c != *previous_colour) choices[static_cast<std::size_t>(count++)] = c;
+      const std::uint8_t c = choices[static_cast<std::size_t>(b.rand_int(0, count))];
       b.put(r.entry_door.x, r.entry_door.y, door, c, door_closed);
       previous_colour = c;
     }

@@ -134,10 +134,13 @@ minigrid_environment::minigrid_environment(minigrid_config config) : config_(std
   }
 }
 
-observation minigrid_environment::current_observation() noexcept {
-  world_.observe(image_);
-  for (std::size_t k = 0; k < image_.size(); ++k) features_[k] = image_[k];
-  features_[image_size] = world_.direction();
+observation minigrid_environment::current_observation(bool view_changed) noexcept {
+  // A step that changed nothing the agent sees (a turn always does; a blocked move, a failed pickup
+  // or `done` does not) leaves the features as they are.
+  if (view_changed) {
+    world_.observe(std::span<double, image_size>(features_.data(), image_size));
+    features_[image_size] = world_.direction();
+  }
   return observation{states_ ? states_->id(layout_, world_) : 0, features_};
 }
 
@@ -172,7 +175,7 @@ step_result minigrid_environment::step(action_id action) {
                                 "done).");
   const step_outcome outcome = world_.step(action);
   step_result result;
-  result.obs = current_observation();
+  result.obs = current_observation(outcome.view_changed);
   result.reward_ext = outcome.reward;
   result.events = event_set(outcome.events & event_mask_);
   result.terminated = outcome.terminated;

@@ -46,7 +46,7 @@ public:
 private:
   enum class phase : std::uint8_t { before_reset, running, ended };
 
-  [[nodiscard]] observation current_observation() noexcept;
+  [[nodiscard]] observation current_observation(bool view_changed = true) noexcept;
 
   minigrid_config config_;
   environment_spec spec_;
@@ -58,7 +58,6 @@ private:
   std::size_t layout_ = 0;      ///< which of config_.starts this episode began from
   std::size_t next_layout_ = 0;
   phase phase_ = phase::before_reset;
-  image image_{};
   std::array<double, feature_count> features_{};
   rng rng_;
 };

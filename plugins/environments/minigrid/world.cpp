@@ -111,16 +111,17 @@ void world::set_task(task_kind kind, std::int32_t target) noexcept {
 step_outcome world::step(int action) noexcept {
   ++step_count_;
   step_outcome out;
+  out.view_changed = false;
   const std::int32_t front_index = front();
   cell& ahead = cells_[static_cast<std::size_t>(front_index)];
   const auto success_reward = [this] {
     return 1.0 - 0.9 * (static_cast<double>(step_count_) / static_cast<double>(max_steps_));
   };
   switch (action) {
-  case turn_left: direction_ = (direction_ + 3) & 3; break;
-  case turn_right: direction_ = (direction_ + 1) & 3; break;
+  case turn_left: direction_ = (direction_ + 3) & 3; out.view_changed = true; break;
+  case turn_right: direction_ = (direction_ + 1) & 3; out.view_changed = true; break;
   case forward:
-    if (can_enter(ahead)) agent_ = front_index;
+    if (can_enter(ahead)) { agent_ = front_index; out.view_changed = true; }
     if (ahead.object == goal) {
       out.terminated = true;
       out.reward = success_reward();
@@ -136,6 +137,7 @@ step_outcome world::step(int action) noexcept {
       carrying_ = ahead.item;
       items_[carrying_].position = carried;
       ahead = empty_cell;
+      out.view_changed = true;
     }
     break;
   case drop:
@@ -145,6 +147,7 @@ step_outcome world::step(int action) noexcept {
       ahead = cell{held.object, held.colour, 0, carrying_};
       held.position = front_index;
       carrying_ = 0;
+      out.view_changed = true;
     }
     break;
   case toggle:
@@ -152,18 +155,22 @@ step_outcome world::step(int action) noexcept {
       if (ahead.state == door_locked) {
         if (carrying_ != 0 && items_[carrying_].object == key && items_[carrying_].colour == ahead.colour) {
           ahead.state = door_open;
+          out.view_changed = true;
           out.events |= bit(unlocked_door) | bit(opened_door);
         }
       } else if (ahead.state == door_open) {
         ahead.state = door_closed;
+        out.view_changed = true;
         out.events |= bit(closed_door);
       } else {
         ahead.state = door_open;
+        out.view_changed = true;
         out.events |= bit(opened_door);
       }
     } else if (ahead.object == box) {
       item& opened = items_[ahead.item];
       opened.position = gone;
+      out.view_changed = true;
       out.events |= bit(opened_box);
       if (opened.contents != 0) {
         item& inside = items_[opened.contents];
@@ -193,7 +200,7 @@ step_outcome world::step(int action) noexcept {
   return out;
 }
 
-void world::observe(image& out) const noexcept {
+template <class Value> void world::observe(std::span<Value, image_size> out) const noexcept {
   const auto& offsets = view_offsets_[static_cast<std::size_t>(direction_)];
   const cell* origin = cells_.data() + agent_;
   std::array<cell, view_size * view_size> view;
@@ -226,10 +233,13 @@ void world::observe(image& out) const noexcept {
     for (int j = 0; j < view_size; ++j) {
       const auto k = static_cast<std::size_t>(i * view_size + j);
       const bool visible = (rows[static_cast<std::size_t>(j)] >> i) & 1U;
-      out[3 * k] = visible ? view[k].object : std::uint8_t{0};
-      out[3 * k + 1] = visible ? view[k].colour : std::uint8_t{0};
-      out[3 * k + 2] = visible ? view[k].state : std::uint8_t{0};
+      out[3 * k] = static_cast<Value>(visible ? view[k].object : 0);
+      out[3 * k + 1] = static_cast<Value>(visible ? view[k].colour : 0);
+      out[3 * k + 2] = static_cast<Value>(visible ? view[k].state : 0);
     }
 }
+
+template void world::observe(std::span<std::uint8_t, image_size>) const noexcept;
+template void world::observe(std::span<double, image_size>) const noexcept;
 
 } // namespace imrl::minigrid

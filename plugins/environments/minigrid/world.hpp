@@ -98,6 +98,7 @@ struct step_outcome {
   bool terminated = false;
   bool truncated = false;
   std::uint64_t events = 0; ///< bit e set: event e happened
+  bool view_changed = true; ///< false: the agent's view (observe()) is what it was before the step
 };
 
 /// The observation's 147 numbers (Farama's obs["image"], C order of [x][y][channel]).
@@ -158,8 +159,10 @@ public:
 
   /// Applies one action as Farama's MiniGridEnv.step and the family's task rule do.
   step_outcome step(int action) noexcept;
-  /// The agent's view now, encoded as Farama's gen_obs()["image"].
-  void observe(image& out) const noexcept;
+  /// The agent's view now, encoded as Farama's gen_obs()["image"], as bytes or straight into the
+  /// features' doubles (instantiated for std::uint8_t and double).
+  template <class Value> void observe(std::span<Value, image_size> out) const noexcept;
+  void observe(image& out) const noexcept { observe(std::span<std::uint8_t, image_size>(out)); }
 
   friend bool operator==(const world&, const world&) = default;
 

@@ -78,11 +78,9 @@ TEST(Traces, ALayoutReadAndWrittenAgainIsTheSame) {
     }
 }
 
-TEST(Traces, ThePluginGivesTheTraceAsFeaturesWithTheDirectionLast) {
-  const json episode = testing::read_trace_file(testing::trace_folder() / "planned-DoorKey-8x8.jsonl.gz").front();
-  minigrid_environment env(config_from_json(
-      {{"env", "DoorKey-8x8"}, {"layout", episode.at("layout")}, {"layout_seeds", json::array()},
-       {"max_steps", 0}, {"max_states", 1000000}}));
+TEST(Traces, ThePluginGivesEveryTraceAsFeaturesWithTheDirectionLast) {
+  // Through the environment interface, which leaves the features alone on a step that changes
+  // nothing the agent sees: every step of every trace, so each kind of step is covered.
   const auto features_of = [](const observation& o) { return std::vector<double>(o.features.begin(), o.features.end()); };
   const auto expected = [](const json& record) {
     std::vector<double> f;
@@ -90,13 +88,26 @@ TEST(Traces, ThePluginGivesTheTraceAsFeaturesWithTheDirectionLast) {
     f.push_back(record.at("direction").get<int>());
     return f;
   };
-  ASSERT_EQ(features_of(env.reset(7)), expected(episode.at("first")));
-  for (const json& step : episode.at("steps")) {
-    const step_result r = env.step(step.at("action").get<int>());
-    ASSERT_EQ(features_of(r.obs), expected(step));
-    ASSERT_EQ(r.reward_ext, step.at("reward").get<double>());
-    ASSERT_EQ(r.terminated, step.at("terminated").get<bool>());
-  }
+  for (const auto& file : trace_files())
+    for (const json& episode : testing::read_trace_file(file)) {
+      const std::string name = testing::family_name_of(episode.at("env").get<std::string>());
+      minigrid_environment env(config_from_json({{"env", name},
+                                                 {"layout", episode.at("layout")},
+                                                 {"layout_seeds", json::array()},
+                                                 {"max_steps", 0},
+                                                 {"max_states", 1000000000000}}));
+      const std::string where = file.filename().string() + " seed " + std::to_string(episode.at("seed").get<int>());
+      ASSERT_EQ(features_of(env.reset(7)), expected(episode.at("first"))) << where;
+      int t = 0;
+      for (const json& step : episode.at("steps")) {
+        const step_result r = env.step(step.at("action").get<int>());
+        ++t;
+        ASSERT_EQ(features_of(r.obs), expected(step)) << where << " step " << t;
+        ASSERT_EQ(r.reward_ext, step.at("reward").get<double>()) << where << " step " << t;
+        ASSERT_EQ(r.terminated, step.at("terminated").get<bool>()) << where << " step " << t;
+        ASSERT_EQ(r.truncated, step.at("truncated").get<bool>()) << where << " step " << t;
+      }
+    }
 }
 
 } // namespace
