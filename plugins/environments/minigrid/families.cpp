@@ -4,6 +4,7 @@
 #include <array>
 #include <optional>
 #include <stdexcept>
+#include <string>
 #include <vector>
 
 namespace imrl::minigrid {
@@ -657,7 +658,10 @@ const family* find_family(std::string_view name) noexcept {
 
 world generate(const family& f, rng& random) {
   const point size = grid_size(f);
-  for (;;) {
+  // Farama raises at the first failed placement; one in a thousand layouts is already rare, so a
+  // generator that fails this often cannot place its objects at all.
+  constexpr int attempts = 10000;
+  for (int attempt = 0; attempt < attempts; ++attempt) {
     world w(size.x, size.y);
     builder b(w, random);
     try {
@@ -683,6 +687,8 @@ world generate(const family& f, rng& random) {
     w.set_see_through_walls(f.see_through_walls);
     return w;
   }
+  throw std::runtime_error("minigrid: the " + std::string(f.name) + " generator found no free cell for its objects in " +
+                           std::to_string(attempts) + " layouts");
 }
 
 } // namespace imrl::minigrid
