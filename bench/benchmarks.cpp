@@ -102,11 +102,6 @@ summary scaled(const std::vector<double>& seconds, double factor) {
   return summarize(values);
 }
 
-nlohmann::json defaults_of(const plugin_descriptor& d) {
-  json params = json::object();
-  for (const param_spec& p : d.params) params[p.name] = json::parse(p.default_json);
-  return params;
-}
 
 // ---------------------------------------------------------------------------------------------
 
@@ -297,6 +292,12 @@ const std::vector<group>& groups() {
        minigrid_rates},
   };
   return all;
+}
+
+nlohmann::json defaults_of(const plugin_descriptor& d) {
+  nlohmann::json params = nlohmann::json::object();
+  for (const param_spec& p : d.params) params[p.name] = nlohmann::json::parse(p.default_json);
+  return params;
 }
 
 } // namespace imrl::bench

@@ -4,12 +4,21 @@
 
 #include "measure.hpp"
 
+#include <nlohmann/json_fwd.hpp>
+
 #include <filesystem>
 #include <functional>
 #include <string>
 #include <vector>
 
+namespace imrl {
+struct plugin_descriptor;
+}
+
 namespace imrl::bench {
+
+/// A plugin's parameters with every default, as the host would complete an empty params object.
+[[nodiscard]] nlohmann::json defaults_of(const plugin_descriptor& d);
 
 /// Where the benchmarks find what they run, and how long they run.
 struct context {

@@ -21,38 +21,6 @@ namespace {
 
 using json = nlohmann::json;
 
-json defaults_of(const plugin_descriptor& d) {
-  json params = json::object();
-  for (const param_spec& p : d.params)
-    params[p.name] = json::parse(p.default_json);
-  return params;
-}
-
-double thread_cpu_seconds() {
-  timespec t{};
-  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
-  return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
-}
-
-/// Wall seconds and this thread's CPU seconds of each timed repetition. On a loaded machine the CPU
-/// time is the cost of the work itself, the wall time that plus the waits for a core.
-struct timings {
-  std::vector<double> wall;
-  std::vector<double> cpu;
-};
-
-timings time_wall_and_cpu(const protocol& p, const std::function<void()>& body) {
-  timings t;
-  for (int i = 0; i < p.warmups; ++i)
-    body();
-  for (int i = 0; i < p.repetitions; ++i) {
-    const double cpu_start = thread_cpu_seconds();
-    t.wall.push_back(time_repetitions(protocol{0, 1}, body).front());
-    t.cpu.push_back(thread_cpu_seconds() - cpu_start);
-  }
-  return t;
-}
-
 summary rate(const std::vector<double>& seconds, double work) {
   std::vector<double> rates;
   for (double s : seconds)

@@ -23,33 +23,6 @@ namespace {
 using json = nlohmann::json;
 namespace fs = std::filesystem;
 
-json defaults_of(const plugin_descriptor& d) {
-  json params = json::object();
-  for (const param_spec& p : d.params)
-    params[p.name] = json::parse(p.default_json);
-  return params;
-}
-
-double thread_cpu_seconds() {
-  timespec t{};
-  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
-  return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
-}
-
-/// This thread's CPU seconds of each timed repetition: on a loaded machine the cost of the work
-/// itself, where the wall time adds the waits for a core.
-std::vector<double> cpu_repetitions(const protocol& p, const std::function<void()>& body) {
-  for (int i = 0; i < p.warmups; ++i)
-    body();
-  std::vector<double> seconds;
-  for (int i = 0; i < p.repetitions; ++i) {
-    const double start = thread_cpu_seconds();
-    body();
-    seconds.push_back(thread_cpu_seconds() - start);
-  }
-  return seconds;
-}
-
 summary rate(const std::vector<double>& seconds, double work, double per) {
   std::vector<double> rates;
   for (double s : seconds)

@@ -4,6 +4,7 @@
 #include <cerrno>
 #include <chrono>
 #include <cstring>
+#include <ctime>
 #include <stdexcept>
 
 #include <fcntl.h>
@@ -31,6 +32,36 @@ summary summarize(std::vector<double> values) {
   const std::size_t n = values.size();
   const double median = n % 2 == 1 ? values[n / 2] : (values[n / 2 - 1] + values[n / 2]) / 2.0;
   return {median, values.front(), values.back()};
+}
+
+double thread_cpu_seconds() {
+  timespec t{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
+  return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
+}
+
+timings time_wall_and_cpu(const protocol& p, const std::function<void()>& body) {
+  timings t;
+  for (int i = 0; i < p.warmups; ++i)
+    body();
+  for (int i = 0; i < p.repetitions; ++i) {
+    const double cpu_start = thread_cpu_seconds();
+    t.wall.push_back(time_repetitions(protocol{0, 1}, body).front());
+    t.cpu.push_back(thread_cpu_seconds() - cpu_start);
+  }
+  return t;
+}
+
+std::vector<double> cpu_repetitions(const protocol& p, const std::function<void()>& body) {
+  for (int i = 0; i < p.warmups; ++i)
+    body();
+  std::vector<double> seconds;
+  for (int i = 0; i < p.repetitions; ++i) {
+    const double start = thread_cpu_seconds();
+    body();
+    seconds.push_back(thread_cpu_seconds() - start);
+  }
+  return seconds;
 }
 
 std::vector<double> time_repetitions(const protocol& p, const std::function<void()>& body) {

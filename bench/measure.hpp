@@ -33,6 +33,21 @@ struct summary {
 [[nodiscard]] std::pair<std::vector<double>, std::vector<double>>
 time_pairs(const protocol& p, const std::function<void()>& a, const std::function<void()>& b);
 
+/// This thread's CPU seconds so far.
+[[nodiscard]] double thread_cpu_seconds();
+
+/// Wall seconds and this thread's CPU seconds of each timed repetition: on a machine shared with
+/// other work the CPU time is the cost of the work itself, the wall time that plus the waits for a
+/// core.
+struct timings {
+  std::vector<double> wall;
+  std::vector<double> cpu;
+};
+[[nodiscard]] timings time_wall_and_cpu(const protocol& p, const std::function<void()>& body);
+
+/// This thread's CPU seconds of each timed repetition of `body`.
+[[nodiscard]] std::vector<double> cpu_repetitions(const protocol& p, const std::function<void()>& body);
+
 /// What a finished child process used.
 struct child_usage {
   double seconds = 0.0;           ///< wall time from fork to reaping

@@ -1,5 +1,7 @@
 #include "minigrid_bench.hpp"
 
+#include "benchmarks.hpp"
+
 #include <imrl/random.hpp>
 #include <imrl/registry/registry.hpp>
 
@@ -37,36 +39,9 @@ constexpr std::array<stepped_world, 3> stepped_worlds{{{"DoorKey-8x8", 10.0}, {"
 
 /// imrl/minigrid-v1's default parameters with `env` set to `world`.
 json params_for(std::string_view world) {
-  json params = json::object();
-  for (const param_spec& p : minigrid::descriptor().params)
-    params[p.name] = json::parse(p.default_json);
+  json params = defaults_of(minigrid::descriptor());
   params["env"] = std::string(world);
   return params;
-}
-
-double thread_cpu_seconds() {
-  timespec t{};
-  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
-  return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
-}
-
-/// Wall seconds and this thread's CPU seconds of each timed repetition (as the `continuous` group):
-/// on a shared machine the CPU time is the cost of the work, the wall time that plus the waits.
-struct timings {
-  std::vector<double> wall;
-  std::vector<double> cpu;
-};
-
-timings time_wall_and_cpu(const protocol& p, const std::function<void()>& body) {
-  timings t;
-  for (int i = 0; i < p.warmups; ++i)
-    body();
-  for (int i = 0; i < p.repetitions; ++i) {
-    const double cpu_start = thread_cpu_seconds();
-    t.wall.push_back(time_repetitions(protocol{0, 1}, body).front());
-    t.cpu.push_back(thread_cpu_seconds() - cpu_start);
-  }
-  return t;
 }
 
 summary rate(const std::vector<double>& seconds, double work, double per) {
