@@ -2,10 +2,8 @@
 // the structure that the family's _gen_grid builds, and each can be solved within its step limit by
 // a plan that world::step carries out.
 //
-// IMRL_MINIGRID_LAYOUTS=n checks seeds 0..n-1 of every family, structure and solvability alike
-// (1000 is the long form). Without it the structure is checked on 1000 layouts of every family,
-// and solvability on as many layouts as keep the whole program within about a minute in a Release
-// build (the last column of the table below).
+// Seeds 0..999 of every family, structure and solvability alike; IMRL_MINIGRID_LAYOUTS=n checks
+// seeds 0..n-1 instead.
 
 #include "families.hpp"
 #include "solver.hpp"
@@ -68,60 +66,61 @@ struct expected {
   /// MultiRoom: rooms; KeyCorridor: rows of rooms; Crossing: rivers; ObstructedMaze: locked doors.
   int count;
   unsigned variants;
-  /// How many layouts the solvability test plans for when IMRL_MINIGRID_LAYOUTS is not set.
-  int solved_by_default;
 };
+
+/// Layouts of every family checked when IMRL_MINIGRID_LAYOUTS is not set.
+constexpr int default_layouts = 1000;
 
 // The step limits as Farama's constructors compute them (docs/minigrid.md lists the public ones).
 constexpr expected farama[] = {
     // name, shape, width, height, max_steps, see_through_walls, size, count, variants, solved in CI
-    {"Empty-5x5", shape::empty_room, 5, 5, 4 * 5 * 5, true, 5, 0, plain, 1000},
-    {"Empty-6x6", shape::empty_room, 6, 6, 4 * 6 * 6, true, 6, 0, plain, 1000},
-    {"Empty-8x8", shape::empty_room, 8, 8, 4 * 8 * 8, true, 8, 0, plain, 1000},
-    {"Empty-16x16", shape::empty_room, 16, 16, 4 * 16 * 16, true, 16, 0, plain, 1000},
-    {"Empty-Random-5x5", shape::empty_room, 5, 5, 4 * 5 * 5, true, 5, 0, random_start, 1000},
-    {"Empty-Random-6x6", shape::empty_room, 6, 6, 4 * 6 * 6, true, 6, 0, random_start, 1000},
-    {"FourRooms", shape::four_rooms, 19, 19, 100, false, 19, 0, plain, 1000},
-    {"DoorKey-5x5", shape::door_key, 5, 5, 10 * 5 * 5, false, 5, 0, plain, 1000},
-    {"DoorKey-6x6", shape::door_key, 6, 6, 10 * 6 * 6, false, 6, 0, plain, 1000},
-    {"DoorKey-8x8", shape::door_key, 8, 8, 10 * 8 * 8, false, 8, 0, plain, 1000},
-    {"DoorKey-16x16", shape::door_key, 16, 16, 10 * 16 * 16, false, 16, 0, plain, 1000},
+    {"Empty-5x5", shape::empty_room, 5, 5, 4 * 5 * 5, true, 5, 0, plain},
+    {"Empty-6x6", shape::empty_room, 6, 6, 4 * 6 * 6, true, 6, 0, plain},
+    {"Empty-8x8", shape::empty_room, 8, 8, 4 * 8 * 8, true, 8, 0, plain},
+    {"Empty-16x16", shape::empty_room, 16, 16, 4 * 16 * 16, true, 16, 0, plain},
+    {"Empty-Random-5x5", shape::empty_room, 5, 5, 4 * 5 * 5, true, 5, 0, random_start},
+    {"Empty-Random-6x6", shape::empty_room, 6, 6, 4 * 6 * 6, true, 6, 0, random_start},
+    {"FourRooms", shape::four_rooms, 19, 19, 100, false, 19, 0, plain},
+    {"DoorKey-5x5", shape::door_key, 5, 5, 10 * 5 * 5, false, 5, 0, plain},
+    {"DoorKey-6x6", shape::door_key, 6, 6, 10 * 6 * 6, false, 6, 0, plain},
+    {"DoorKey-8x8", shape::door_key, 8, 8, 10 * 8 * 8, false, 8, 0, plain},
+    {"DoorKey-16x16", shape::door_key, 16, 16, 10 * 16 * 16, false, 16, 0, plain},
     // max_steps is 20 times the most rooms. N4-S5-v0 registers six rooms, as Farama notes.
-    {"MultiRoom-N2-S4", shape::multi_room, 25, 25, 20 * 2, false, 4, 2, plain, 1000},
-    {"MultiRoom-N4-S5", shape::multi_room, 25, 25, 20 * 6, false, 5, 6, plain, 1000},
-    {"MultiRoom-N6", shape::multi_room, 25, 25, 20 * 6, false, 10, 6, plain, 1000},
+    {"MultiRoom-N2-S4", shape::multi_room, 25, 25, 20 * 2, false, 4, 2, plain},
+    {"MultiRoom-N4-S5", shape::multi_room, 25, 25, 20 * 6, false, 5, 6, plain},
+    {"MultiRoom-N6", shape::multi_room, 25, 25, 20 * 6, false, 10, 6, plain},
     // The grid is (S-1)*3+1 wide and (S-1)*R+1 high; max_steps is 30*S^2.
-    {"KeyCorridorS3R1", shape::key_corridor, 7, 3, 30 * 3 * 3, false, 3, 1, plain, 1000},
-    {"KeyCorridorS3R2", shape::key_corridor, 7, 5, 30 * 3 * 3, false, 3, 2, plain, 1000},
-    {"KeyCorridorS3R3", shape::key_corridor, 7, 7, 30 * 3 * 3, false, 3, 3, plain, 1000},
-    {"KeyCorridorS4R3", shape::key_corridor, 10, 10, 30 * 4 * 4, false, 4, 3, plain, 1000},
-    {"KeyCorridorS5R3", shape::key_corridor, 13, 13, 30 * 5 * 5, false, 5, 3, plain, 1000},
-    {"KeyCorridorS6R3", shape::key_corridor, 16, 16, 30 * 6 * 6, false, 6, 3, plain, 1000},
+    {"KeyCorridorS3R1", shape::key_corridor, 7, 3, 30 * 3 * 3, false, 3, 1, plain},
+    {"KeyCorridorS3R2", shape::key_corridor, 7, 5, 30 * 3 * 3, false, 3, 2, plain},
+    {"KeyCorridorS3R3", shape::key_corridor, 7, 7, 30 * 3 * 3, false, 3, 3, plain},
+    {"KeyCorridorS4R3", shape::key_corridor, 10, 10, 30 * 4 * 4, false, 4, 3, plain},
+    {"KeyCorridorS5R3", shape::key_corridor, 13, 13, 30 * 5 * 5, false, 5, 3, plain},
+    {"KeyCorridorS6R3", shape::key_corridor, 16, 16, 30 * 6 * 6, false, 6, 3, plain},
     // Two rooms of side 6; max_steps 8*6^2, BlockedUnlockPickup's 16*6^2.
-    {"Unlock", shape::unlock, 11, 6, 8 * 6 * 6, false, 6, 1, plain, 1000},
-    {"UnlockPickup", shape::unlock, 11, 6, 8 * 6 * 6, false, 6, 1, target_box, 1000},
-    {"BlockedUnlockPickup", shape::unlock, 11, 6, 16 * 6 * 6, false, 6, 1, target_box | ball_before_door, 1000},
+    {"Unlock", shape::unlock, 11, 6, 8 * 6 * 6, false, 6, 1, plain},
+    {"UnlockPickup", shape::unlock, 11, 6, 8 * 6 * 6, false, 6, 1, target_box},
+    {"BlockedUnlockPickup", shape::unlock, 11, 6, 16 * 6 * 6, false, 6, 1, target_box | ball_before_door},
     // max_steps is 4 * rooms visited * 6^2: 2 rooms for 1D, 4 for 2D, 25 for Full.
-    {"ObstructedMaze-1Dl", shape::obstructed_maze, 11, 6, 4 * 2 * 36, false, 6, 1, plain, 1000},
-    {"ObstructedMaze-1Dlh", shape::obstructed_maze, 11, 6, 4 * 2 * 36, false, 6, 1, keys_in_boxes, 1000},
-    {"ObstructedMaze-1Dlhb", shape::obstructed_maze, 11, 6, 4 * 2 * 36, false, 6, 1, hidden_and_blocked, 1000},
-    {"ObstructedMaze-2Dl", shape::obstructed_maze, 16, 16, 4 * 4 * 36, false, 6, 2, plain, 1000},
-    {"ObstructedMaze-2Dlh", shape::obstructed_maze, 16, 16, 4 * 4 * 36, false, 6, 2, keys_in_boxes, 1000},
+    {"ObstructedMaze-1Dl", shape::obstructed_maze, 11, 6, 4 * 2 * 36, false, 6, 1, plain},
+    {"ObstructedMaze-1Dlh", shape::obstructed_maze, 11, 6, 4 * 2 * 36, false, 6, 1, keys_in_boxes},
+    {"ObstructedMaze-1Dlhb", shape::obstructed_maze, 11, 6, 4 * 2 * 36, false, 6, 1, hidden_and_blocked},
+    {"ObstructedMaze-2Dl", shape::obstructed_maze, 16, 16, 4 * 4 * 36, false, 6, 2, plain},
+    {"ObstructedMaze-2Dlh", shape::obstructed_maze, 16, 16, 4 * 4 * 36, false, 6, 2, keys_in_boxes},
     // Their searches take the longest: 4 to 5 ms a layout in a Release build, ten times the others'.
-    {"ObstructedMaze-2Dlhb", shape::obstructed_maze, 16, 16, 4 * 4 * 36, false, 6, 2, hidden_and_blocked, 400},
-    {"ObstructedMaze-Full", shape::obstructed_maze, 16, 16, 4 * 25 * 36, false, 6, 8, hidden_and_blocked, 300},
+    {"ObstructedMaze-2Dlhb", shape::obstructed_maze, 16, 16, 4 * 4 * 36, false, 6, 2, hidden_and_blocked},
+    {"ObstructedMaze-Full", shape::obstructed_maze, 16, 16, 4 * 25 * 36, false, 6, 8, hidden_and_blocked},
     // max_steps is 4*S^2.
-    {"LavaCrossingS9N1", shape::crossing, 9, 9, 4 * 9 * 9, false, 9, 1, lava_rivers, 1000},
-    {"LavaCrossingS9N2", shape::crossing, 9, 9, 4 * 9 * 9, false, 9, 2, lava_rivers, 1000},
-    {"LavaCrossingS9N3", shape::crossing, 9, 9, 4 * 9 * 9, false, 9, 3, lava_rivers, 1000},
-    {"LavaCrossingS11N5", shape::crossing, 11, 11, 4 * 11 * 11, false, 11, 5, lava_rivers, 1000},
-    {"SimpleCrossingS9N1", shape::crossing, 9, 9, 4 * 9 * 9, false, 9, 1, plain, 1000},
-    {"SimpleCrossingS9N2", shape::crossing, 9, 9, 4 * 9 * 9, false, 9, 2, plain, 1000},
-    {"SimpleCrossingS9N3", shape::crossing, 9, 9, 4 * 9 * 9, false, 9, 3, plain, 1000},
-    {"SimpleCrossingS11N5", shape::crossing, 11, 11, 4 * 11 * 11, false, 11, 5, plain, 1000},
-    {"LavaGapS5", shape::lava_gap, 5, 5, 4 * 5 * 5, false, 5, 0, plain, 1000},
-    {"LavaGapS6", shape::lava_gap, 6, 6, 4 * 6 * 6, false, 6, 0, plain, 1000},
-    {"LavaGapS7", shape::lava_gap, 7, 7, 4 * 7 * 7, false, 7, 0, plain, 1000},
+    {"LavaCrossingS9N1", shape::crossing, 9, 9, 4 * 9 * 9, false, 9, 1, lava_rivers},
+    {"LavaCrossingS9N2", shape::crossing, 9, 9, 4 * 9 * 9, false, 9, 2, lava_rivers},
+    {"LavaCrossingS9N3", shape::crossing, 9, 9, 4 * 9 * 9, false, 9, 3, lava_rivers},
+    {"LavaCrossingS11N5", shape::crossing, 11, 11, 4 * 11 * 11, false, 11, 5, lava_rivers},
+    {"SimpleCrossingS9N1", shape::crossing, 9, 9, 4 * 9 * 9, false, 9, 1, plain},
+    {"SimpleCrossingS9N2", shape::crossing, 9, 9, 4 * 9 * 9, false, 9, 2, plain},
+    {"SimpleCrossingS9N3", shape::crossing, 9, 9, 4 * 9 * 9, false, 9, 3, plain},
+    {"SimpleCrossingS11N5", shape::crossing, 11, 11, 4 * 11 * 11, false, 11, 5, plain},
+    {"LavaGapS5", shape::lava_gap, 5, 5, 4 * 5 * 5, false, 5, 0, plain},
+    {"LavaGapS6", shape::lava_gap, 6, 6, 4 * 6 * 6, false, 6, 0, plain},
+    {"LavaGapS7", shape::lava_gap, 7, 7, 4 * 7 * 7, false, 7, 0, plain},
 };
 
 const expected* find_expected(std::string_view name) {
@@ -912,7 +911,7 @@ TEST_P(Family, SeedsVaryTheLayoutUnlessTheFamilyIsFixed) {
 }
 
 TEST_P(Family, EveryLayoutHasTheStructureFaramasGeneratorGivesIt) {
-  const int layouts = layouts_from_environment().value_or(1000);
+  const int layouts = layouts_from_environment().value_or(default_layouts);
   for (int seed = 0; seed < layouts; ++seed) {
     SCOPED_TRACE("seed " + std::to_string(seed));
     expect_family_structure(layout(*family_, static_cast<std::uint64_t>(seed)), *expected_);
@@ -921,7 +920,7 @@ TEST_P(Family, EveryLayoutHasTheStructureFaramasGeneratorGivesIt) {
 }
 
 TEST_P(Family, EveryLayoutCanBeSolvedWithinItsStepLimit) {
-  const int layouts = layouts_from_environment().value_or(expected_->solved_by_default);
+  const int layouts = layouts_from_environment().value_or(default_layouts);
   std::vector<std::string> unsolved;
   std::size_t shortest = SIZE_MAX;
   std::size_t longest = 0;
