@@ -64,7 +64,7 @@ constexpr const char* channel_names[3] = {"object", "color", "state"};
 constexpr double channel_high[3] = {agent_object, colour_count - 1, door_locked};
 
 /// The layout seeds: non-negative integers, at most this many.
-constexpr std::size_t max_layout_seeds = 100000;
+constexpr std::size_t max_layout_seeds = 10000;
 
 std::vector<std::uint64_t> seeds_from(const nlohmann::json& value) {
   if (!value.is_array()) throw std::invalid_argument("minigrid: layout_seeds must be an array of seeds");
