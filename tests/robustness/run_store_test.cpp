@@ -10,6 +10,8 @@
 
 #include <gtest/gtest.h>
 
+#include <sys/stat.h>
+
 #include <algorithm>
 #include <bit>
 #include <cmath>
@@ -230,6 +232,81 @@ TEST_F(RunStore, ADamagedRecordIsAnErrorNamingItsFile) {
                                          ") cannot be read back: its packed contents are damaged; delete it, and "
                                          "--resume runs that run again");
   }
+}
+
+/// The id and message of the error that loading variant 0's seed 0 from `store` gives.
+std::string load_failure(const run_store& store, const imrl::runtime::manifest& m) {
+  try {
+    static_cast<void>(store.load(m, 0, 0));
+  } catch (const user_error& e) {
+    return e.what();
+  }
+  return "it loaded";
+}
+
+TEST_F(RunStore, ARecordThatIsNoRegularFileIsADamagedRecordNamingIt) {
+  const fs::path dir = root_ / "run";
+  const imrl::runtime::manifest m = resolve_linked(faulty_manifest(nlohmann::json::object()), dir);
+  const run_store store = run_store::create(dir, m, "c", "t");
+  const fs::path record = dir / ".imrl" / "runs" / "base" / "0.run";
+  const auto damaged = [&](const std::string& reason) {
+    return "[imrl.run.damaged_record] the record of variant base seed 0 (" + record.string() +
+           ") cannot be read back: " + reason + "; delete it, and --resume runs that run again";
+  };
+  // A FIFO without a writer would block the reader forever.
+  ASSERT_EQ(::mkfifo(record.c_str(), 0600), 0);
+  EXPECT_TRUE(store.holds(m, 0, 0));
+  EXPECT_EQ(load_failure(store, m), damaged("it is a FIFO, not a file"));
+  fs::remove(record);
+  // A link to /dev/zero would be read until memory runs out.
+  fs::create_symlink("/dev/zero", record);
+  EXPECT_EQ(load_failure(store, m), damaged("it is a symbolic link, not a file"));
+  fs::remove(record);
+  // A link to a whole record is not read either: the store holds only the files it wrote.
+  run_result r = awkward_result();
+  r.seed = 1;
+  store.save(m, r);
+  fs::create_symlink(dir / ".imrl" / "runs" / "base" / "1.run", record);
+  EXPECT_EQ(load_failure(store, m), damaged("it is a symbolic link, not a file"));
+  fs::remove(record);
+  fs::create_symlink(root_ / "nowhere", record);
+  EXPECT_TRUE(store.holds(m, 0, 0));
+  EXPECT_EQ(load_failure(store, m), damaged("it is a symbolic link, not a file"));
+  fs::remove(record);
+  fs::create_directory(record);
+  EXPECT_EQ(load_failure(store, m), damaged("it is a folder, not a file"));
+}
+
+TEST_F(RunStore, AStoreFolderThatIsASymbolicLinkIsRefusedNotWrittenThrough) {
+  const fs::path dir = root_ / "run";
+  const imrl::runtime::manifest m = resolve_linked(faulty_manifest(nlohmann::json::object()), dir);
+  static_cast<void>(run_store::create(dir, m, "c", "t"));
+  const fs::path elsewhere = folder("elsewhere");
+  const fs::path variant = dir / ".imrl" / "runs" / "base";
+  fs::remove_all(variant);
+  fs::create_directory_symlink(elsewhere, variant);
+  const std::string refusal = "[imrl.run.linked_store] " + variant.string() +
+                              " is a symbolic link: imrl writes the runs of " + dir.string() +
+                              " only into folders of its own, never through a link; remove the link (--force "
+                              "starts the sweep over)";
+  try {
+    static_cast<void>(run_store::resume(dir, m, "2026-02-01T00:00:00Z"));
+    FAIL() << "resumed through a linked store folder";
+  } catch (const user_error& e) {
+    EXPECT_EQ(std::string(e.what()), refusal);
+  }
+  try {
+    static_cast<void>(run_store::join(dir, m, {0, 1}, "c", "t"));
+    FAIL() << "a shard joined through a linked store folder";
+  } catch (const user_error& e) {
+    EXPECT_EQ(std::string(e.what()), refusal);
+  }
+  EXPECT_TRUE(fs::is_empty(elsewhere));
+  // Starting over replaces the link with a folder of the store's own.
+  const run_store again = run_store::create(dir, m, "c", "t");
+  EXPECT_FALSE(fs::is_symlink(variant));
+  EXPECT_TRUE(fs::is_directory(variant));
+  EXPECT_TRUE(fs::is_empty(elsewhere));
 }
 
 TEST_F(RunStore, StartingOverRemovesTheEarlierSweepAndNothingElse) {

@@ -8,10 +8,13 @@
 #include <fmt/format.h>
 #include <zlib.h>
 
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
 #include <bit>
+#include <cerrno>
 #include <cstring>
-#include <fstream>
-#include <iterator>
 #include <map>
 #include <stdexcept>
 
@@ -138,12 +141,69 @@ constexpr std::uint64_t episode_row_bytes = 5 * 8;
 constexpr std::uint64_t occupancy_row_bytes = 4 + 2 * 8 + 4;
 constexpr std::uint64_t phase_reward_bytes = 3 * 8;
 
-std::string read_whole_file(const fs::path& file) {
-  std::ifstream in(file, std::ios::binary);
-  if (!in) throw user_error("io.read", fmt::format("cannot read {}", file.string()));
-  std::string bytes{std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
-  if (in.bad()) throw user_error("io.read", fmt::format("cannot read {}", file.string()));
+/// Why a file of the store is no file that imrl wrote there, or "" when it is a regular file: the
+/// store holds only regular files, and anything else put in their place (a FIFO, which blocks a
+/// reader forever; a link to /dev/zero, which never ends; a folder) must be refused, not read.
+std::string not_a_regular_file(const struct stat& info) {
+  if (S_ISREG(info.st_mode)) return "";
+  if (S_ISDIR(info.st_mode)) return "it is a folder, not a file";
+  if (S_ISFIFO(info.st_mode)) return "it is a FIFO, not a file";
+  if (S_ISSOCK(info.st_mode)) return "it is a socket, not a file";
+  if (S_ISCHR(info.st_mode) || S_ISBLK(info.st_mode)) return "it is a device, not a file";
+  return "it is not a regular file";
+}
+
+/// A descriptor closed on every path out of a scope.
+struct open_file {
+  explicit open_file(int opened) noexcept : fd(opened) {}
+  open_file(const open_file&) = delete;
+  open_file& operator=(const open_file&) = delete;
+  ~open_file() {
+    if (fd >= 0) ::close(fd);
+  }
+  const int fd;
+};
+
+/// The bytes of the store's `file`. It is opened without following a symbolic link and without
+/// waiting for a FIFO's writer, then read only when the opened descriptor is a regular file:
+/// std::runtime_error saying what it is instead; user_error "io.read" when it cannot be read.
+std::string read_store_file(const fs::path& file) {
+  const open_file opened{::open(file.c_str(), O_RDONLY | O_NOFOLLOW | O_NONBLOCK | O_CLOEXEC)};
+  const int fd = opened.fd;
+  if (fd < 0) {
+    if (errno == ELOOP) throw std::runtime_error("it is a symbolic link, not a file");
+    throw user_error("io.read", fmt::format("cannot read {}: {}", file.string(), std::strerror(errno)));
+  }
+  struct stat info {};
+  if (::fstat(fd, &info) != 0)
+    throw user_error("io.read", fmt::format("cannot read {}: {}", file.string(), std::strerror(errno)));
+  if (const std::string reason = not_a_regular_file(info); !reason.empty()) throw std::runtime_error(reason);
+  std::string bytes(static_cast<std::size_t>(info.st_size), '\0');
+  std::size_t done = 0;
+  for (;;) {
+    if (done == bytes.size()) bytes.resize(done + 4096); // a file that grew since fstat
+    const ssize_t n = ::read(fd, bytes.data() + done, bytes.size() - done);
+    if (n == 0) break;
+    if (n < 0) {
+      if (errno == EINTR) continue;
+      throw user_error("io.read", fmt::format("cannot read {}: {}", file.string(), std::strerror(errno)));
+    }
+    done += static_cast<std::size_t>(n);
+  }
+  bytes.resize(done);
   return bytes;
+}
+
+/// read_store_file(), with a file that is not regular reported as user_error "io.read" naming it:
+/// for sweep.json and the shards' own records, which are not run records.
+std::string read_whole_file(const fs::path& file) {
+  try {
+    return read_store_file(file);
+  } catch (const user_error&) {
+    throw;
+  } catch (const std::runtime_error& e) {
+    throw user_error("io.read", fmt::format("cannot read {}: {}", file.string(), e.what()));
+  }
 }
 
 fs::path store_dir(const fs::path& dir) { return dir / run_store_folder; }
@@ -285,10 +345,29 @@ template <class F> void preparing(const fs::path& dir, F&& step) {
   }
 }
 
+/// Creates `inside` (relative to the store) and the folders leading to it, refusing one that is a
+/// symbolic link: create_directories would go through it, and the records would be written
+/// wherever it leads, outside the run directory.
+void make_store_folder(const fs::path& dir, const fs::path& inside) {
+  fs::path folder = store_dir(dir);
+  const auto make = [&] {
+    std::error_code ec;
+    if (fs::is_symlink(fs::symlink_status(folder, ec)))
+      throw user_error("run.linked_store",
+                       fmt::format("{} is a symbolic link: imrl writes the runs of {} only into folders of its "
+                                   "own, never through a link; remove the link (--force starts the sweep over)",
+                                   folder.string(), dir.string()));
+    preparing(dir, [&] { fs::create_directory(folder); });
+  };
+  make();
+  for (const fs::path& part : inside) {
+    folder /= part;
+    make();
+  }
+}
+
 void make_record_folders(const fs::path& dir, const manifest& m) {
-  preparing(dir, [&] {
-    for (const experiment& e : m.variants) fs::create_directories(store_dir(dir) / "runs" / e.variant);
-  });
+  for (const experiment& e : m.variants) make_store_folder(dir, fs::path("runs") / e.variant);
 }
 
 /// The record of `r` at the start of `buffer`; see record_writer.
@@ -553,7 +632,8 @@ run_store run_store::create(const fs::path& dir, const manifest& m, std::string 
 
 run_store run_store::join(const fs::path& dir, const manifest& m, shard part, std::string command,
                           std::string started_at) {
-  preparing(dir, [&] { fs::create_directories(shards_dir(dir)); });
+  preparing(dir, [&] { fs::create_directories(dir); });
+  make_store_folder(dir, "shards");
   // The first shard to come names the sweep; every other one is checked against it. Nothing else
   // is written to sweep.json while shards run, so no shard's write can undo another's.
   json sweep = new_sweep(m, command, started_at);
@@ -658,19 +738,21 @@ fs::path run_store::record_path(const manifest& m, std::size_t variant_index, st
 
 bool run_store::holds(const manifest& m, std::size_t variant_index, std::uint64_t seed) const {
   std::error_code ec;
-  return fs::exists(record_path(m, variant_index, seed), ec);
+  return fs::exists(fs::symlink_status(record_path(m, variant_index, seed), ec));
 }
 
 std::optional<run_result> run_store::load(const manifest& m, std::size_t variant_index, std::uint64_t seed) const {
   const fs::path file = record_path(m, variant_index, seed);
   std::error_code ec;
-  if (!fs::exists(file, ec)) return std::nullopt;
+  // The entry itself, not what a link names: a dangling link is a damaged record too.
+  if (!fs::exists(fs::symlink_status(file, ec))) return std::nullopt;
   const std::string& variant = m.variants[variant_index].variant;
-  const std::string bytes = read_whole_file(file);
   try {
-    run_result r = decode_run(bytes, variant, seed);
+    run_result r = decode_run(read_store_file(file), variant, seed);
     r.variant_index = variant_index;
     return r;
+  } catch (const user_error&) {
+    throw;
   } catch (const std::runtime_error& e) {
     throw user_error("run.damaged_record",
                      fmt::format("the record of variant {} seed {} ({}) cannot be read back: {}; delete it, and "
