@@ -215,12 +215,18 @@ void suggest_isolate_for_python_signals(const runtime::manifest& m, const run_op
 }
 
 int run(const run_options& o, const std::string& command_line) {
-  // A bad --shard is found before anything is loaded.
+  // A malformed --shard is found before anything is loaded, one with more shards than runs once the manifest is.
   const runtime::shard part = o.shard.empty()
                                   ? runtime::shard{}
                                   : runtime::parse_shard(o.shard, [](const char* name) { return std::getenv(name); });
   registry::registry reg = make_registry();
   const runtime::manifest m = load_manifest(o.manifest, reg);
+  const std::size_t sweep_runs = m.variants.size() * m.seeds.size();
+  if (!part.whole()) runtime::check_shard_count(part, o.shard, sweep_runs);
+  // A sweep.json that a resume or another shard would read is checked before anything is written.
+  if (std::error_code ec; (o.resume || !part.whole()) &&
+                          fs::is_regular_file(m.output / runtime::run_store_folder / "sweep.json", ec))
+    runtime::check_recorded_shard_count(runtime::run_store::recorded_sweep(m.output), m.output, sweep_runs);
   suggest_isolate_for_python_signals(m, o);
   const std::string now = runtime::utc_timestamp();
   const runtime::run_store store = open_store(m, o, part, command_line, now);

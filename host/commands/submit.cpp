@@ -69,6 +69,7 @@ int submit(const submit_options& o) {
                                           "missing runs, or choose another --out",
                                           dir.string()));
   if (started) {
+    runtime::check_recorded_shard_count(runtime::run_store::recorded_sweep(dir), dir, total_runs);
     const runtime::run_store store = runtime::run_store::open(dir, m);
     if (store.shard_count() != o.tasks)
       throw runtime::user_error("shard.count_mismatch",

@@ -264,6 +264,8 @@ class shards_test(Scratch):
         env = {k: v for k, v in os.environ.items() if not k.startswith("SLURM_") and k != "IMRL_SHARD_COUNT"}
         for value, message in (("3/2", "shard 3 does not exist among 2 shards, which are numbered 0 to 1"),
                                ("0/0", "the number of shards must be at least 1"),
+                               ("0/25", "the sweep has 24 runs, so at most 24 shards have runs to do"),
+                               ("0/18446744073709551615", "the sweep has 24 runs, so at most 24 shards"),
                                ("a/b", "expected K/N, two whole numbers with 0 <= K < N"),
                                ("auto", "neither SLURM_ARRAY_TASK_ID (a task of a Slurm job array) nor SLURM_PROCID")):
             status, out = imrl("run", MANIFEST, *SHORT, "--out", self.dir, "--shard", value, env=env)
@@ -275,6 +277,24 @@ class shards_test(Scratch):
                            env={**env, "SLURM_ARRAY_TASK_ID": "4", "SLURM_ARRAY_TASK_COUNT": "4"})
         self.assertEqual(status, 2, out)
         self.assertIn("shard 4 does not exist among 4 shards", out)
+
+    def test_a_damaged_shard_count_in_sweep_json_is_an_error_naming_the_file_and_field(self):
+        p = self.shard(0, 4)
+        p.communicate()
+        self.assertEqual(p.returncode, 0)
+        sweep_file = os.path.join(self.dir, ".imrl", "sweep.json")
+        sweep = json.loads(read(sweep_file))
+        for damaged in (0, 25, -1, 2.5, "4", None):
+            with open(sweep_file, "w") as f:
+                json.dump({**sweep, "shards": damaged}, f)
+            for command in (("status", self.dir), ("gather", self.dir, "--no-plot"),
+                            ("run", *self.sweep, "--out", self.dir, "--resume"),
+                            ("run", *self.sweep, "--out", self.dir, "--shard", "1/4", "--resume"),
+                            ("submit", *self.sweep, "--out", self.dir, "--tasks", "4", "--resume", "--dry-run")):
+                status, out = imrl(*command)
+                self.assertEqual(status, 2, f"{command} with shards {damaged!r}: {out}")
+                self.assertIn(f"[imrl.run.damaged_sweep] {sweep_file} is damaged: /shards: expected a whole number "
+                              f"from 1 to 24 (the sweep's runs), found {json.dumps(damaged)}", out)
 
     def test_shard_auto_takes_the_task_from_slurm(self):
         env = {k: v for k, v in os.environ.items() if not k.startswith("SLURM_")}

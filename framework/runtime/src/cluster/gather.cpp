@@ -22,6 +22,8 @@ manifest recorded_manifest(const fs::path& dir, plugin_resolver& resolver) {
   manifest m = resolve_manifest(doc, source, resolver);
   // The manifest exactly as the runs recorded it: the result files say what the sweep ran.
   m.resolved = recorded;
+  // Checked here, before any reader of the store divides by it or sizes a table with it.
+  check_recorded_shard_count(sweep, dir, m.variants.size() * m.seeds.size());
   return m;
 }
 

@@ -65,6 +65,22 @@ shard parse_shard(std::string_view text, const environment_lookup& environment) 
   return checked(*k, *n, std::string(text));
 }
 
+void check_shard_count(shard part, std::string_view text, std::size_t runs) {
+  if (part.count > runs)
+    invalid(fmt::format("--shard {}: the sweep has {} runs, so at most {} shards have runs to do", printable(text),
+                        runs, runs));
+}
+
+void check_recorded_shard_count(const nlohmann::json& sweep, const std::filesystem::path& dir, std::size_t runs) {
+  const auto found = sweep.find("shards");
+  if (found == sweep.end()) return;
+  if (!found->is_number_unsigned() || found->get<std::size_t>() < 1 || found->get<std::size_t>() > runs)
+    throw user_error("run.damaged_sweep",
+                     fmt::format("{} is damaged: /shards: expected a whole number from 1 to {} (the sweep's runs), "
+                                 "found {}; restore the file, or start the sweep over with --force",
+                                 (dir / run_store_folder / "sweep.json").string(), runs, found->dump()));
+}
+
 std::string shell_word(const std::string& word) {
   const bool plain = !word.empty() && std::all_of(word.begin(), word.end(), [](char c) {
     return std::isalnum(static_cast<unsigned char>(c)) != 0 ||

@@ -28,6 +28,17 @@ using environment_lookup = std::function<const char*(const char*)>;
 /// wrong and what is expected.
 [[nodiscard]] shard parse_shard(std::string_view text, const environment_lookup& environment);
 
+/// Refuses (user_error "shard.invalid") shard `part`, given as `text`, of a sweep of `runs` runs
+/// when the sweep has fewer runs than shards: a shard without runs has nothing to do, and every
+/// shard costs memory in `imrl status` and `gather`.
+void check_shard_count(shard part, std::string_view text, std::size_t runs);
+
+/// Checks the number of shards that the sweep.json `sweep` of run directory `dir` records, if
+/// any, for a sweep of `runs` runs: throws user_error "run.damaged_sweep", naming the file and the
+/// field, when it is not a whole number from 1 to `runs`, so that a damaged or hand-edited file
+/// never divides by zero nor sizes a table by a number nobody checked.
+void check_recorded_shard_count(const nlohmann::json& sweep, const std::filesystem::path& dir, std::size_t runs);
+
 /// The manifest a run directory's sweep was run with, from its sweep.json, resolved again with
 /// `resolver` (its output being `dir`), so that its runs can be read back and their result files
 /// written without the manifest file or the options the sweep was started with. Throws
