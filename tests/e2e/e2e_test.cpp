@@ -167,6 +167,28 @@ TEST_F(e2e, RefusesToOverwriteANonEmptyRunDirectoryWithoutForce) {
   EXPECT_EQ(host("run " + data("gridworld-small.json") + " --no-plot --seeds 1 --force --out '" + out("x").string() + "'").status, 0);
 }
 
+TEST_F(e2e, ForceRemovesTheEarlierResultsAndNoFileOfTheUsers) {
+  const std::string run =
+      "run " + data("gridworld-small.json") + " --no-plot --seeds 1 --out '" + out("f").string() + "'";
+  ASSERT_EQ(host(run).status, 0);
+  const auto provenance = nlohmann::json::parse(read(out("f") / "provenance.json"));
+  EXPECT_EQ(provenance.at("learner_reports"), nlohmann::json::array({"learner.csv"}));
+  // Files of the user's whose names are like imrl's, in and under the run directory.
+  const fs::path drawings = out("drawings");
+  fs::create_directories(drawings);
+  fs::create_directories(out("f") / ".git");
+  std::ofstream(out("f") / "learner_budget.csv") << "mine\n";
+  std::ofstream(out("f") / ".git" / ".index.tmp-9") << "mine\n";
+  std::ofstream(drawings / "fig3-steps-to-event.png") << "mine\n";
+  fs::create_directory_symlink(drawings, out("f") / "figures");
+  const auto again = host(run + " --force");
+  ASSERT_EQ(again.status, 0) << again.output;
+  EXPECT_TRUE(fs::exists(out("f") / "learner.csv"));
+  EXPECT_EQ(read(out("f") / "learner_budget.csv"), "mine\n");
+  EXPECT_EQ(read(out("f") / ".git" / ".index.tmp-9"), "mine\n");
+  EXPECT_EQ(read(drawings / "fig3-steps-to-event.png"), "mine\n");
+}
+
 TEST_F(e2e, ValidateReportsABadParameterWithPointerLineAndSuggestion) {
   const auto r = host("validate " + data("bad-param.json"));
   EXPECT_EQ(r.status, 2);

@@ -319,6 +319,8 @@ TEST_F(RunStore, StartingOverRemovesTheEarlierSweepAndNothingElse) {
     first.save(m, r);
   }
   for (const char* file : run_directory_files) write_file(dir / file, "old\n");
+  // The earlier sweep's provenance names the learner's reports it wrote.
+  write_file(dir / "provenance.json", R"({"learner_reports": ["learner.csv", "learner_options.csv"]})");
   const std::vector<fs::path> earlier{dir / "comparison.md", dir / "comparison.json",
                                       dir / "figures" / "fig3-steps-to-event.png",
                                       dir / "figures" / "compare-occupancy-station.svg",
@@ -339,6 +341,48 @@ TEST_F(RunStore, StartingOverRemovesTheEarlierSweepAndNothingElse) {
   EXPECT_EQ(read_file(dir / "figures" / "sketch.png"), "mine\n");
 }
 
+TEST_F(RunStore, StartingOverKeepsAFileNamedLikeALearnerReportThatTheEarlierSweepDidNotWrite) {
+  const fs::path dir = root_ / "run";
+  const imrl::runtime::manifest m = resolve_linked(faulty_manifest(nlohmann::json::object()), dir);
+  static_cast<void>(run_store::create(dir, m, "c", "t"));
+  write_file(dir / "provenance.json", R"({"learner_reports": ["learner.csv", "../outside.csv", "notes.txt"]})");
+  write_file(dir / "learner.csv", "old\n");
+  write_file(dir / "learner_budget.csv", "mine\n");
+  write_file(dir / "notes.txt", "mine\n");
+  write_file(root_ / "outside.csv", "mine\n");
+  static_cast<void>(run_store::create(dir, m, "c", "t"));
+  EXPECT_FALSE(fs::exists(dir / "learner.csv"));
+  // A name that is not a learner report's, or a path, in a damaged provenance.json is not removed.
+  EXPECT_EQ(read_file(dir / "learner_budget.csv"), "mine\n");
+  EXPECT_EQ(read_file(dir / "notes.txt"), "mine\n");
+  EXPECT_EQ(read_file(root_ / "outside.csv"), "mine\n");
+}
+
+TEST_F(RunStore, StartingOverRemovesNothingThroughALinkedFiguresFolderOrAResultFileThatIsALink) {
+  const fs::path dir = root_ / "run";
+  const imrl::runtime::manifest m = resolve_linked(faulty_manifest(nlohmann::json::object()), dir);
+  static_cast<void>(run_store::create(dir, m, "c", "t"));
+  const fs::path drawings = folder("drawings");
+  for (const char* file : {"fig3-steps-to-event.png", "compare-occupancy-station.svg", "figure.png"})
+    write_file(drawings / file, "mine\n");
+  fs::create_directory_symlink(drawings, dir / "figures");
+  write_file(root_ / "my-summary.json", "mine\n");
+  fs::create_symlink(root_ / "my-summary.json", dir / "comparison.json");
+  static_cast<void>(run_store::create(dir, m, "c", "t"));
+  for (const char* file : {"fig3-steps-to-event.png", "compare-occupancy-station.svg", "figure.png"})
+    EXPECT_EQ(read_file(drawings / file), "mine\n") << file;
+  EXPECT_TRUE(fs::is_symlink(dir / "figures"));
+  EXPECT_EQ(read_file(root_ / "my-summary.json"), "mine\n");
+  // In a figures folder of its own, a figure of the user's whose name starts like the scripts' stays.
+  fs::remove(dir / "figures");
+  fs::create_directory(dir / "figures");
+  write_file(dir / "figures" / "fig3-steps-to-event.svg", "old\n");
+  write_file(dir / "figures" / "fig-sketch.png", "mine\n");
+  static_cast<void>(run_store::create(dir, m, "c", "t"));
+  EXPECT_FALSE(fs::exists(dir / "figures" / "fig3-steps-to-event.svg"));
+  EXPECT_EQ(read_file(dir / "figures" / "fig-sketch.png"), "mine\n");
+}
+
 TEST_F(RunStore, ResumingRemovesTheTemporaryFilesOfAKilledWriter) {
   const fs::path dir = root_ / "run";
   const imrl::runtime::manifest m = resolve_linked(faulty_manifest(nlohmann::json::object()), dir);
@@ -349,6 +393,32 @@ TEST_F(RunStore, ResumingRemovesTheTemporaryFilesOfAKilledWriter) {
   static_cast<void>(run_store::resume(dir, m, "2026-02-01T00:00:00Z"));
   EXPECT_FALSE(fs::exists(stale));
   EXPECT_EQ(read_file(dir / ".notes"), "mine\n");
+}
+
+TEST_F(RunStore, TemporaryFilesAreRemovedOnlyWhereImrlWritesThemAndForTheFilesItWrites) {
+  const fs::path dir = root_ / "run";
+  const imrl::runtime::manifest m = resolve_linked(faulty_manifest(nlohmann::json::object()), dir);
+  static_cast<void>(run_store::create(dir, m, "c", "t"));
+  const std::vector<fs::path> stale{dir / ".runs.csv.tmp-4242-0", dir / ".learner_options.csv.tmp-4242-1",
+                                    dir / ".imrl" / ".sweep.json.tmp-4242-2",
+                                    dir / ".imrl" / "runs" / "base" / ".3.run.tmp-4242-3"};
+  fs::create_directories(dir / ".git");
+  fs::create_directories(dir / "notes");
+  const std::vector<fs::path> mine{dir / ".git" / ".index.tmp-9", dir / ".git" / ".runs.csv.tmp-1-2",
+                                   dir / "notes" / ".summary.json.tmp-4242-0", dir / ".notes.txt.tmp-4242-0",
+                                   dir / ".runs.csv.tmp-later"};
+  const auto write_all = [&] {
+    for (const fs::path& file : stale) write_file(file, "half a fi");
+    for (const fs::path& file : mine) write_file(file, "mine\n");
+  };
+  write_all();
+  static_cast<void>(run_store::resume(dir, m, "2026-02-01T00:00:00Z"));
+  for (const fs::path& file : stale) EXPECT_FALSE(fs::exists(file)) << file;
+  for (const fs::path& file : mine) EXPECT_EQ(read_file(file), "mine\n") << file;
+  write_all();
+  static_cast<void>(run_store::create(dir, m, "c", "t"));
+  for (const fs::path& file : stale) EXPECT_FALSE(fs::exists(file)) << file;
+  for (const fs::path& file : mine) EXPECT_EQ(read_file(file), "mine\n") << file;
 }
 
 std::string resume_failure(const fs::path& dir, const imrl::runtime::manifest& m) {

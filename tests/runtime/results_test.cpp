@@ -105,7 +105,8 @@ TEST(LearnerReports, ScalarsGoToLearnerCsvAndEachTableToItsOwnFile) {
   results[2].variant_index = 1;
   results[2].seed = 1;
   results[2].reports = {report(500, R"({"steps":1,"options":[{"event":"failed runs are not written"}]})")};
-  write_learner_reports(dir, m, results);
+  EXPECT_EQ(write_learner_reports(dir, m, results),
+            (std::vector<std::string>{"learner.csv", "learner_option_calls.csv", "learner_options.csv"}));
   EXPECT_EQ(read_text(dir / "learner.csv"), "variant,seed,step,steps,fresh,phase\n"
                                             "paper,4,250,250,,main\n"
                                             "paper,4,500,500,,main\n"

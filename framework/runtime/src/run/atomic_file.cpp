@@ -67,10 +67,17 @@ bool write_and_sync(int fd, const producer& produce) {
 
 fs::path folder_of(const fs::path& file) { return file.has_parent_path() ? file.parent_path() : fs::path("."); }
 
+constexpr std::string_view temporary_infix = ".tmp-";
+
 /// A hidden name beside `file`, unique within this process and among processes.
 fs::path hidden_temporary(const fs::path& file) {
   static std::atomic<std::uint64_t> serial{0};
-  return folder_of(file) / fmt::format(".{}.tmp-{}-{}", file.filename().string(), ::getpid(), serial++);
+  return folder_of(file) / fmt::format(".{}{}{}-{}", file.filename().string(), temporary_infix, ::getpid(), serial++);
+}
+
+/// Whether `text` is a decimal number: a process id or a serial of hidden_temporary.
+bool is_number(std::string_view text) {
+  return !text.empty() && text.find_first_not_of("0123456789") == std::string_view::npos;
 }
 
 /// Writes through an unnamed file that is linked under `file` once complete; false when the file
@@ -93,6 +100,16 @@ bool write_unnamed(const fs::path& file, const producer& contents) {
 }
 
 } // namespace
+
+std::string temporary_written_for(std::string_view name) {
+  const std::size_t infix = name.rfind(temporary_infix);
+  if (!name.starts_with('.') || infix == std::string_view::npos || infix < 2) return "";
+  const std::string_view numbers = name.substr(infix + temporary_infix.size());
+  const std::size_t dash = numbers.find('-');
+  if (dash == std::string_view::npos || !is_number(numbers.substr(0, dash)) || !is_number(numbers.substr(dash + 1)))
+    return "";
+  return std::string(name.substr(1, infix - 1));
+}
 
 bool create_file_atomically(const fs::path& file, std::string_view contents) {
   const producer produce = [contents](const content_sink& sink) { sink(contents); };

@@ -243,8 +243,8 @@ bool is_learner_report_file(std::string_view name) {
   return valid_name(name.substr(table_prefix.size(), name.size() - table_prefix.size() - csv_extension.size()));
 }
 
-void write_learner_reports(const std::filesystem::path& dir, const manifest& m,
-                           const std::vector<run_result>& results) {
+std::vector<std::string> write_learner_reports(const std::filesystem::path& dir, const manifest& m,
+                                               const std::vector<run_result>& results) {
   // Every file's columns first, so that each row is written once, whole.
   std::map<std::string, table_text> files; // by table name: "" is learner.csv
   for (const run_result& r : results)
@@ -265,10 +265,13 @@ void write_learner_reports(const std::filesystem::path& dir, const manifest& m,
       for (const report_table& table : report.tables) files[table.name].add_rows(prefix, table, phase);
     }
   }
-  for (const auto& [name, file] : files)
-    write_file_atomically(dir / (name.empty() ? std::string(scalars_file)
-                                              : fmt::format("{}{}{}", table_prefix, name, csv_extension)),
-                          file.text);
+  std::vector<std::string> written;
+  for (const auto& [name, file] : files) {
+    written.push_back(name.empty() ? std::string(scalars_file)
+                                   : fmt::format("{}{}{}", table_prefix, name, csv_extension));
+    write_file_atomically(dir / written.back(), file.text);
+  }
+  return written;
 }
 
 } // namespace imrl::runtime

@@ -35,6 +35,9 @@ namespace imrl::runtime {
 /// first appear (a report's in the order of its JSON object, by name), then phase (the phase
 /// the report was made in); cells as report_table has them. A file is written when some report has
 /// the scalar or the table; a table present but empty in every report gives a file of its header.
-void write_learner_reports(const std::filesystem::path& dir, const manifest& m, const std::vector<run_result>& results);
+/// Returns the names of the files written, which provenance.json records so that starting the
+/// sweep over removes exactly these (a user's learner_notes.csv beside them is not imrl's).
+std::vector<std::string> write_learner_reports(const std::filesystem::path& dir, const manifest& m,
+                                               const std::vector<run_result>& results);
 
 } // namespace imrl::runtime

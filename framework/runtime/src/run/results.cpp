@@ -388,7 +388,7 @@ void write_run_directory(const std::filesystem::path& dir, const manifest& m, co
              });
   });
   write_file_atomically(dir / "intrinsic_bins.json", intrinsic_bins(m, results).dump() + "\n");
-  write_learner_reports(dir, m, results);
+  const std::vector<std::string> learner_reports = write_learner_reports(dir, m, results);
   // The rest is not the figures': they may be drawn meanwhile.
   if (figure_inputs_written) figure_inputs_written();
   write_file_atomically(dir / "episodes.csv", [&](const content_sink& sink) {
@@ -479,7 +479,8 @@ void write_run_directory(const std::filesystem::path& dir, const manifest& m, co
                                {"finished_at", utc_timestamp()},
                                {"root_seed", m.root_seed},
                                {"seeds", m.seeds},
-                               {"plugins", plugins}};
+                               {"plugins", plugins},
+                               {"learner_reports", learner_reports}};
   if (info.shards.empty()) provenance.erase("shards");
   write_file_atomically(dir / "provenance.json", provenance.dump(2) + "\n");
 }

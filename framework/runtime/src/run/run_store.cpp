@@ -12,6 +12,8 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <algorithm>
+#include <array>
 #include <bit>
 #include <cerrno>
 #include <cstring>
@@ -583,31 +585,76 @@ run_result decode_run(std::string_view bytes, std::string_view variant, std::uin
 
 namespace {
 
-/// Removes what a writer killed mid-write can leave: the hidden temporary files that
-/// write_file_atomically names ".<name>.tmp-<pid>-<n>" where the file system has no unnamed files.
-void remove_stale_temporaries(const fs::path& dir) {
-  std::vector<fs::path> stale;
+/// Removes `file` when it is a regular file: what imrl wrote is, while a link or a folder under the
+/// same name is someone else's (fs::remove would take a link away, and a folder is never imrl's).
+void remove_written_file(const fs::path& file) {
   std::error_code ec;
-  for (fs::recursive_directory_iterator it(dir, ec), end; !ec && it != end; it.increment(ec)) {
-    const std::string name = it->path().filename().string();
-    if (it->is_regular_file(ec) && name.starts_with('.') && name.find(".tmp-") != std::string::npos)
-      stale.push_back(it->path());
-  }
-  for (const fs::path& file : stale) fs::remove(file);
+  if (fs::is_regular_file(fs::symlink_status(file, ec))) fs::remove(file);
 }
 
-/// The figures and comparison of an earlier sweep, which the plotting and comparison scripts wrote.
-void remove_earlier_figures(const fs::path& dir) {
-  for (const char* file : {"comparison.md", "comparison.json"}) fs::remove(dir / file);
+/// Whether `name` is a file of the result set that write_run_directory writes into the run
+/// directory (the learner's reports by their form: their tables' names are the learner's).
+bool is_result_file(const std::string& name) {
+  return std::ranges::find(run_directory_files, name) != run_directory_files.end() || is_learner_report_file(name);
+}
+
+/// Removes what a writer killed mid-write can leave: the hidden temporaries of write_file_atomically
+/// (where the file system has no unnamed files), only in the folders imrl writes and only for the
+/// files it writes there: the result files in the run directory, anything in the store's own
+/// folders. A folder that is a link is not entered, and nothing under the user's folders is looked at.
+void remove_stale_temporaries(const fs::path& dir, const manifest& m) {
+  std::vector<fs::path> stale;
+  const auto collect = [&](const fs::path& folder, const auto& is_ours) {
+    std::error_code ec;
+    if (!fs::is_directory(fs::symlink_status(folder, ec))) return;
+    for (fs::directory_iterator it(folder, ec), end; !ec && it != end; it.increment(ec)) {
+      const std::string written_for = temporary_written_for(it->path().filename().string());
+      if (!written_for.empty() && is_ours(written_for)) stale.push_back(it->path());
+    }
+  };
+  collect(dir, is_result_file);
+  const auto anything = [](const std::string&) { return true; };
+  collect(store_dir(dir), anything);
+  collect(shards_dir(dir), anything);
+  if (std::error_code ec; fs::is_directory(fs::symlink_status(store_dir(dir) / "runs", ec)))
+    for (const experiment& e : m.variants) collect(store_dir(dir) / "runs" / e.variant, anything);
+  for (const fs::path& file : stale) remove_written_file(file);
+}
+
+/// The learner's reports that the earlier sweep wrote, as its provenance.json lists them: a user's
+/// learner_budget.csv has a name of the same form, so the form alone does not make a file imrl's.
+std::vector<fs::path> earlier_learner_reports(const fs::path& dir) {
+  const fs::path provenance_file = dir / "provenance.json";
   std::error_code ec;
+  if (!fs::is_regular_file(fs::symlink_status(provenance_file, ec))) return {};
+  const json provenance = json::parse(read_whole_file(provenance_file), nullptr, false);
+  std::vector<fs::path> reports;
+  for (const json& name : member_or(provenance, "learner_reports", json::array()))
+    // A name, never a path: a damaged provenance.json cannot point anywhere else.
+    if (name.is_string() && is_learner_report_file(name.get<std::string>()))
+      reports.push_back(dir / name.get<std::string>());
+  return reports;
+}
+
+/// The figures and comparison of an earlier sweep, which the plotting and comparison scripts wrote
+/// (imrl_plot.py, imrl_compare.py), by the names they give them. A figures folder that is a link
+/// leads somewhere else, whose files are not the sweep's.
+void remove_earlier_figures(const fs::path& dir) {
+  for (const char* file : {"comparison.md", "comparison.json"}) remove_written_file(dir / file);
+  const fs::path figures = dir / "figures";
+  std::error_code ec;
+  if (!fs::is_directory(fs::symlink_status(figures, ec))) return;
+  constexpr std::array<std::string_view, 4> drawn_names{"fig2-intrinsic", "fig3-steps-to-event", "fig4-option-use",
+                                                        "compare-"};
   std::vector<fs::path> drawn;
-  for (fs::directory_iterator it(dir / "figures", ec), end; !ec && it != end; it.increment(ec)) {
+  for (fs::directory_iterator it(figures, ec), end; !ec && it != end; it.increment(ec)) {
     const std::string name = it->path().filename().string();
     const std::string extension = it->path().extension().string();
-    if ((name.starts_with("fig") || name.starts_with("compare-")) && (extension == ".png" || extension == ".svg"))
+    if (std::ranges::any_of(drawn_names, [&](std::string_view drawn_name) { return name.starts_with(drawn_name); }) &&
+        (extension == ".png" || extension == ".svg"))
       drawn.push_back(it->path());
   }
-  for (const fs::path& file : drawn) fs::remove(file);
+  for (const fs::path& file : drawn) remove_written_file(file);
 }
 
 } // namespace
@@ -615,15 +662,14 @@ void remove_earlier_figures(const fs::path& dir) {
 run_store run_store::create(const fs::path& dir, const manifest& m, std::string command, std::string started_at) {
   preparing(dir, [&] {
     fs::create_directories(dir);
+    // Read before provenance.json goes with the other result files.
+    const std::vector<fs::path> reports = earlier_learner_reports(dir);
+    // remove_all takes a link away without following it.
     fs::remove_all(store_dir(dir));
-    for (const char* file : run_directory_files) fs::remove(dir / file);
-    std::vector<fs::path> reports;
-    for (const fs::directory_entry& entry : fs::directory_iterator(dir))
-      if (entry.is_regular_file() && is_learner_report_file(entry.path().filename().string()))
-        reports.push_back(entry.path());
-    for (const fs::path& file : reports) fs::remove(file);
+    for (const char* file : run_directory_files) remove_written_file(dir / file);
+    for (const fs::path& file : reports) remove_written_file(file);
     remove_earlier_figures(dir);
-    remove_stale_temporaries(dir);
+    remove_stale_temporaries(dir, m);
   });
   make_record_folders(dir, m);
   write_sweep(dir, new_sweep(m, command, started_at));
@@ -711,7 +757,7 @@ run_store run_store::resume(const fs::path& dir, const manifest& m, std::string 
                                  "the manifest and --set/--seeds options it was started with, or start it over "
                                  "with --force",
                                  dir.string(), found));
-  preparing(dir, [&] { remove_stale_temporaries(dir); });
+  preparing(dir, [&] { remove_stale_temporaries(dir, m); });
   make_record_folders(dir, m);
   std::vector<std::string> resumes;
   for (const json& at : member_or(sweep, "resumed_at", json::array()))

@@ -35,6 +35,11 @@ using content_sink = std::function<void(std::string_view piece)>;
 /// must then produce the same contents.
 void write_file_atomically(const std::filesystem::path& file, const std::function<void(const content_sink&)>& produce);
 
+/// The name of the file that the hidden temporary named `name` (".<name>.tmp-<pid>-<n>", see
+/// write_file_atomically) was written for, or "" when `name` is not such a temporary: a writer
+/// killed mid-write can leave one, and only those are removed, not a user's ".index.tmp-9".
+[[nodiscard]] std::string temporary_written_for(std::string_view name);
+
 /// The files write_run_directory writes, by name (the figures are the plotting script's);
 /// occupancy.csv only when the manifest records occupancy. The learner's reports add learner.csv
 /// and learner_<table>.csv, named by the tables of the reports. "intrinsic.csv" is what run
