@@ -15,6 +15,7 @@
 #include <cstdio>
 #include <map>
 #include <sstream>
+#include <sys/stat.h>
 #include <sys/wait.h>
 #include <thread>
 #include <unistd.h>
@@ -333,6 +334,27 @@ TEST_F(Host, RefusesToResumeWithAnotherManifestAndSaysWhatDiffers) {
   const command_result both = host(run + " --resume --force");
   EXPECT_NE(both.status, 0) << both.output;
   EXPECT_NE(both.output.find("--force excludes --resume"), std::string::npos) << both.output;
+}
+
+TEST_F(Host, ARecordThatIsAFifoIsReportedAsDamagedByStatusGatherAndResumeWithoutHanging) {
+  const fs::path m = manifest("small", nlohmann::json::object(), nlohmann::json::object(), 500, 2);
+  const fs::path dir = root_ / "run";
+  const std::string run = "run '" + m.string() + "' --no-plot --out '" + dir.string() + "'";
+  ASSERT_EQ(host(run).status, 0);
+  const fs::path record = dir / ".imrl" / "runs" / "base" / "0.run";
+  fs::remove(record);
+  ASSERT_EQ(::mkfifo(record.c_str(), 0600), 0);
+  const std::string damaged = "imrl: [imrl.run.damaged_record] the record of variant base seed 0 (" +
+                              record.string() +
+                              ") cannot be read back: it is a FIFO, not a file; delete it, and --resume runs that "
+                              "run again";
+  // A FIFO without a writer blocked each of them forever: `timeout` ends a host that hangs (124).
+  for (const std::string& command :
+       {"status '" + dir.string() + "'", "gather '" + dir.string() + "' --no-plot", run + " --resume"}) {
+    const command_result r = host(command, "timeout 60");
+    EXPECT_EQ(r.status, 2) << command << "\n" << r.output;
+    EXPECT_EQ(last_line(r.output), damaged) << command;
+  }
 }
 
 TEST_F(Host, AnUnfinishedSweepIsNeitherOverwrittenNorMistakenForAFinishedOne) {
