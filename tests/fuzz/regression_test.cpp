@@ -115,6 +115,30 @@ TEST(FuzzRegressions, ASweepOverAPointerElsewhereIsASweepError) {
             "'/sotivation/0/params/beta' points elsewhere");
 }
 
+// A key given twice was read as its last value, and a real too small for a double as 0, without
+// a word: each is refused, where it is written.
+TEST(FuzzRegressions, AKeyGivenTwiceAndARealThatUnderflowsAreRefusedWhereWritten) {
+  EXPECT_EQ(refusal(read(IMRL_FUZZ_REGRESSIONS "/duplicate-key.json")),
+            "[imrl.manifest.duplicate] fuzz.json:3: /steps: the key 'steps' appears twice in one object, at lines 2 "
+            "and 3; JSON would keep only the last without a word, so give it once");
+  EXPECT_EQ(refusal(read(IMRL_FUZZ_REGRESSIONS "/real-underflowing-to-zero.json")),
+            "[imrl.manifest.range] fuzz.json:2: /learner/params/alpha: 1e-400 is too small for a double, which would "
+            "read it as 0; write 0, or a number of magnitude at least 2.2e-308");
+}
+
+// A name names a folder: one too long for a folder's name was refused only by the run's mkdir, and
+// a bidirectional override in it could make the name display as another.
+TEST(FuzzRegressions, ANameTooLongOrWithABidirectionalOverrideIsRefused) {
+  EXPECT_EQ(refusal(read(IMRL_FUZZ_REGRESSIONS "/name-of-256-bytes.json")),
+            "[imrl.manifest.name] fuzz.json:1: /name: the name \"nnnnnnnnnnnnnnnnnnnnnnnnnnnnnnnnnnn...\" is 256 "
+            "bytes long, but it names a folder, and a folder's name has at most 255 bytes; choose a shorter one");
+  EXPECT_EQ(refusal(read(IMRL_FUZZ_REGRESSIONS "/bidi-override-in-the-name.json")),
+            "[imrl.manifest.name] fuzz.json:1: /name: \"bidi\\u202etxt.exe\" contains a Unicode control or "
+            "bidirectional formatting character: the name names the default run directory runs/<name>, so it may "
+            "hold no path separator, '..', leading dot or control character; choose the run directory with "
+            "\"output\" (or --out) instead");
+}
+
 // Every ready manifest is a seed of the fuzzer's corpus: each must resolve against the in-tree
 // plugins, or the fuzzer would start from refusals.
 TEST(FuzzRegressions, TheSeedManifestsResolve) {

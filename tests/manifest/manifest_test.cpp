@@ -543,6 +543,15 @@ TEST(ManifestVariants, NamesAndPatchesAreChecked) {
             "variant; did you mean 'motivation'?");
 }
 
+TEST(ManifestVariants, AVariantNameLongerThanAFolderNameMayBeIsRefused) {
+  const std::string longest(255, 'v');
+  EXPECT_NO_THROW((void)resolve_text(edit(valid_manifest, R"("fast":)", "\"" + longest + "\":")));
+  EXPECT_EQ(first_error_of(edit(valid_manifest, R"("fast":)", "\"" + longest + "v\":")),
+            "[imrl.manifest.variant] manifest.json:10: /variants/" + longest +
+                "v: the variant name \"vvvvvvvvvvvvvvvvvvvvvvvvvvvvvvvvvvv...\" is 256 bytes long, but it names a "
+                "folder, and a folder's name has at most 255 bytes; choose a shorter one");
+}
+
 TEST(ManifestVariants, NothingToRunIsAnError) {
   const auto text =
       R"({"name": "n", "environment": {"plugin": "test/grid-v1"}, "learner": {"plugin": "test/q-learning-v1"},
@@ -827,6 +836,49 @@ TEST(ManifestParse, ANumberTooLargeForADoubleIsASyntaxError) {
             "[imrl.manifest.syntax] manifest.json:2:16: number overflow parsing '1e999'");
 }
 
+TEST(ManifestParse, AKeyGivenTwiceIsAnErrorNamingBothLines) {
+  EXPECT_EQ(error_of(edit(valid_manifest, R"("steps": 25000,)", "\"steps\": 25000,\n  \"steps\": 2000,")),
+            "[imrl.manifest.duplicate] manifest.json:7: /steps: the key 'steps' appears twice in one object, at "
+            "lines 6 and 7; JSON would keep only the last without a word, so give it once");
+  // Keys are compared as the parser reads them, escapes decoded, in objects at any depth.
+  EXPECT_EQ(error_of(edit(valid_manifest, R"("alpha": 0.2,)", R"("alpha": 0.2, "\u0061lpha": 0.3,)")),
+            "[imrl.manifest.duplicate] manifest.json:4: /learner/params/alpha: the key 'alpha' appears twice in one "
+            "object, at lines 4 and 4; JSON would keep only the last without a word, so give it once");
+  // The same key in two objects is two keys.
+  EXPECT_NO_THROW((void)resolve_text(valid_manifest));
+}
+
+TEST(ManifestParse, ARealThatUnderflowsToZeroIsARangeErrorAtItsPointer) {
+  EXPECT_EQ(error_of(edit(valid_manifest, "0.99", "1e-400")),
+            "[imrl.manifest.range] manifest.json:4: /learner/params/gamma: 1e-400 is too small for a double, which "
+            "would read it as 0; write 0, or a number of magnitude at least 2.2e-308");
+  EXPECT_EQ(error_of(edit(valid_manifest, R"({"beta": 0.5})", R"({"beta": [0, -5E-999]})")),
+            "[imrl.manifest.range] manifest.json:5: /motivation/0/params/beta/1: -5E-999 is too small for a double, "
+            "which would read it as 0; write 0, or a number of magnitude at least 2.2e-308");
+  // Zero written with an exponent is zero, not an underflow.
+  EXPECT_EQ(resolve_text(edit(valid_manifest, "0.99", "0e-400")).variants[0].learner.params["gamma"], 0.0);
+}
+
+TEST(ManifestParse, AnOverrideWithADuplicateKeyOrAnUnderflowIsRefusedAtItsPointer) {
+  json doc = imrl::runtime::parse_manifest(source_of(valid_manifest));
+  try {
+    imrl::runtime::apply_override(doc, "/learner/params/gamma=1e-400");
+    ADD_FAILURE() << "an underflowing override was applied";
+  } catch (const user_error& e) {
+    EXPECT_STREQ(e.what(), "[imrl.manifest.range] override '/learner/params/gamma=1e-400': /learner/params/gamma: "
+                           "1e-400 is too small for a double, which would read it as 0; write 0, or a number of "
+                           "magnitude at least 2.2e-308");
+  }
+  try {
+    imrl::runtime::apply_override(doc, R"(/learner/params={"alpha": 0.1, "alpha": 0.2})");
+    ADD_FAILURE() << "an override with a key given twice was applied";
+  } catch (const user_error& e) {
+    EXPECT_STREQ(e.what(), "[imrl.manifest.duplicate] override '/learner/params={\"alpha\": 0.1, \"alpha\": 0.2}': "
+                           "/learner/params/alpha: the key 'alpha' appears twice in one object; JSON would keep only "
+                           "the last without a word, so give it once");
+  }
+}
+
 TEST(ManifestParse, ReadsAFileAndTakesItsFolderAsBase) {
   const auto dir = fs::temp_directory_path() / ("imrl-manifest-test-" + std::to_string(::getpid()));
   fs::create_directories(dir);
@@ -969,6 +1021,16 @@ TEST(ManifestSweep, NamesEachValueSafelyAndTellsPointersWithTheSameLastKeyApart)
   EXPECT_EQ(variant_names(m), (std::vector<std::string>{"goals=#1,layout=rooms,learner.params.tau=0.5,0.params.tau=2",
                                                         "goals=#2,layout=rooms,learner.params.tau=0.5,0.params.tau=2"}));
   EXPECT_EQ(m.variants[1].environment.params["goals"].dump(), "[[2,2],[3,3]]");
+}
+
+TEST(ManifestSweep, APointWhoseVariantNameIsLongerThanAFolderNameMayBeIsRefused) {
+  const std::string text = edit(swept_manifest, R"("/learner/params/gamma": [0.5, 0.9])",
+                                R"("/environment/params/layout": [")" + std::string(250, 'r') + R"("])");
+  const std::string error = first_error_of(text);
+  EXPECT_TRUE(error.starts_with("[imrl.manifest.sweep] manifest.json:8: /sweep (in variant 'layout=rrr")) << error;
+  EXPECT_NE(error.find("is 264 bytes long, but it names a folder, and a folder's name has at most 255 bytes"),
+            std::string::npos)
+      << error;
 }
 
 TEST(ManifestSweep, ABadPointIsReportedWhereTheSweepListsItWithThePointsName) {
@@ -1300,6 +1362,37 @@ TEST(ManifestName, IsANameNotAPath) {
                                    R"json("name": "grid.world_v-2 (draft)", "output": "../elsewhere/x")json"));
   EXPECT_EQ(m.name, "grid.world_v-2 (draft)");
   EXPECT_EQ(m.output, (fs::current_path().parent_path() / "elsewhere" / "x").lexically_normal());
+}
+
+TEST(ManifestName, RefusesInvisibleAndReorderingCharactersAndShowsThemEscaped) {
+  // C1 controls, and the bidirectional embeddings, overrides and isolates, at both ends of their
+  // ranges; each is shown as its escape, so the message itself can neither hide nor reorder text.
+  for (const auto& [written, shown] : std::vector<std::pair<std::string, std::string>>{{"\u0080", "\\u0080"},
+                                                                                      {"\u009f", "\\u009f"},
+                                                                                      {"\u202a", "\\u202a"},
+                                                                                      {"\u202e", "\\u202e"},
+                                                                                      {"\u2066", "\\u2066"},
+                                                                                      {"\u2069", "\\u2069"}}) {
+    EXPECT_EQ(error_of(edit(valid_manifest, R"("gridworld-count")", "\"grid" + written + "world\"")),
+              "[imrl.manifest.name] manifest.json:2: /name: \"grid" + shown +
+                  "world\" contains a Unicode control or bidirectional formatting character: the name names the "
+                  "default run directory runs/<name>, so it may hold no path separator, '..', leading dot or control "
+                  "character; choose the run directory with \"output\" (or --out) instead");
+  }
+  EXPECT_EQ(error_of(edit(valid_manifest, R"("gridworld-count")", R"("grid\u007fworld")")),
+            "[imrl.manifest.name] manifest.json:2: /name: \"grid\\u007fworld\" contains a control character: the "
+            "name names the default run directory runs/<name>, so it may hold no path separator, '..', leading dot "
+            "or control character; choose the run directory with \"output\" (or --out) instead");
+  // Letters beside them in the same blocks are names like any other.
+  EXPECT_EQ(resolve_text(edit(valid_manifest, R"("gridworld-count")", "\"gr\u00e9-\u2070\"")).name, "gr\u00e9-\u2070");
+}
+
+TEST(ManifestName, ANameLongerThanAFolderNameMayBeIsRefused) {
+  EXPECT_EQ(resolve_text(edit(valid_manifest, R"("gridworld-count")", "\"" + std::string(255, 'n') + "\"")).name,
+            std::string(255, 'n'));
+  EXPECT_EQ(error_of(edit(valid_manifest, R"("gridworld-count")", "\"" + std::string(256, 'n') + "\"")),
+            "[imrl.manifest.name] manifest.json:2: /name: the name \"nnnnnnnnnnnnnnnnnnnnnnnnnnnnnnnnnnn...\" is 256 "
+            "bytes long, but it names a folder, and a folder's name has at most 255 bytes; choose a shorter one");
 }
 
 // --- object parameters and paths beside the manifest ----------------------------------------------

@@ -3,6 +3,8 @@
 #include <imrl/runtime/manifest.hpp>
 
 #include <algorithm>
+#include <cstdlib>
+#include <map>
 #include <optional>
 
 namespace imrl::runtime {
@@ -139,7 +141,7 @@ public:
       skip_whitespace();
       if (!raw_key || !accept(':')) return false;
       skip_whitespace();
-      if (key_equals(*raw_key, key)) found = pos_;
+      if (decoded(*raw_key) == key) found = pos_;
       if (!skip_value()) return false;
       skip_whitespace();
       if (accept(',')) continue;
@@ -164,13 +166,82 @@ public:
     return true;
   }
 
+  /// Walks the value starting here, and every value inside it, `at` being its pointer: the first
+  /// text_problem in it, or nullopt. Depth is bounded by the nesting check parsing makes first.
+  std::optional<text_problem> problem_in_value(const nlohmann::json::json_pointer& at) {
+    if (accept('{')) {
+      std::map<std::string, std::size_t> key_offsets;
+      skip_whitespace();
+      if (accept('}')) return std::nullopt;
+      while (true) {
+        skip_whitespace();
+        const std::size_t key_offset = pos_;
+        const auto raw_key = skip_string();
+        skip_whitespace();
+        if (!raw_key || !accept(':')) return std::nullopt;
+        const std::string key = decoded(*raw_key);
+        if (const auto [earlier, first] = key_offsets.emplace(key, key_offset); !first)
+          return text_problem{.what = text_problem::kind::duplicate_key,
+                              .pointer = at / key,
+                              .line = line_at(key_offset),
+                              .first_line = line_at(earlier->second),
+                              .number = {}};
+        skip_whitespace();
+        if (auto found = problem_in_value(at / key)) return found;
+        skip_whitespace();
+        if (accept(',')) continue;
+        accept('}');
+        return std::nullopt;
+      }
+    }
+    if (accept('[')) {
+      skip_whitespace();
+      if (accept(']')) return std::nullopt;
+      for (std::size_t i = 0;; ++i) {
+        skip_whitespace();
+        if (auto found = problem_in_value(at / i)) return found;
+        skip_whitespace();
+        if (accept(',')) continue;
+        accept(']');
+        return std::nullopt;
+      }
+    }
+    const std::size_t start = pos_;
+    const char first = peek();
+    if (!skip_value()) return std::nullopt;
+    const std::string_view scalar = text_.substr(start, pos_ - start);
+    if (first == '-' || (first >= '0' && first <= '9')) {
+      if (underflows(scalar))
+        return text_problem{.what = text_problem::kind::underflow,
+                            .pointer = at,
+                            .line = line_at(start),
+                            .first_line = 0,
+                            .number = std::string(scalar)};
+    }
+    return std::nullopt;
+  }
+
 private:
-  static bool key_equals(std::string_view raw, std::string_view key) {
-    if (raw.find('\\') == std::string_view::npos) return raw == key;
+  /// Whether the JSON number `written` has a nonzero digit before its exponent yet reads as 0.
+  static bool underflows(std::string_view written) {
+    const std::string_view digits = written.substr(0, written.find_first_of("eE"));
+    if (digits.find_first_of("123456789") == std::string_view::npos) return false;
+    const std::string copy(written);
+    return std::strtod(copy.c_str(), nullptr) == 0.0;
+  }
+
+  [[nodiscard]] int line_at(std::size_t offset) const {
+    const auto before = text_.substr(0, offset);
+    return static_cast<int>(std::count(before.begin(), before.end(), '\n')) + 1;
+  }
+
+  /// A key as the parser reads it: its escapes decoded.
+  static std::string decoded(std::string_view raw) {
+    if (raw.find('\\') == std::string_view::npos) return std::string(raw);
     std::string literal(1, '"');
     literal.append(raw).push_back('"');
-    const auto decoded = nlohmann::json::parse(literal, nullptr, false);
-    return decoded.is_string() && decoded.get_ref<const std::string&>() == key;
+    const auto parsed = nlohmann::json::parse(literal, nullptr, false);
+    return parsed.is_string() ? parsed.get<std::string>() : std::string(raw);
   }
 
   std::string_view text_;
@@ -195,6 +266,12 @@ int line_of(std::string_view text, const nlohmann::json::json_pointer& pointer) 
   if (scanner.position() >= text.size()) return 0;
   const auto before = text.substr(0, scanner.position());
   return static_cast<int>(std::count(before.begin(), before.end(), '\n')) + 1;
+}
+
+std::optional<text_problem> first_text_problem(std::string_view text) {
+  json_scanner scanner(text);
+  scanner.skip_whitespace();
+  return scanner.problem_in_value(nlohmann::json::json_pointer());
 }
 
 } // namespace imrl::runtime

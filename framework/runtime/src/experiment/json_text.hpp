@@ -33,4 +33,20 @@ struct text_position {
 /// The array index a pointer token names: "0" or digits without a leading zero; -1 otherwise.
 [[nodiscard]] long long array_index_of(std::string_view token);
 
+/// Something in JSON text that nlohmann-json accepts without a word but that a manifest must not
+/// say: a key an object holds twice (the parser keeps the last), or a number too small for a
+/// double that is not zero (the parser reads it as 0).
+struct text_problem {
+  enum class kind { duplicate_key, underflow };
+  kind what;
+  nlohmann::json::json_pointer pointer; ///< the duplicate key's member, or the number
+  int line = 0;                         ///< of the second key, or of the number
+  int first_line = 0;                   ///< of the first key (duplicate_key only)
+  std::string number;                   ///< as written (underflow only)
+};
+
+/// The first such problem in `text`, which nlohmann-json has parsed, in text order; nullopt when
+/// there is none.
+[[nodiscard]] std::optional<text_problem> first_text_problem(std::string_view text);
+
 } // namespace imrl::runtime

@@ -740,6 +740,7 @@ void check_variant(const std::string& name, const json& patch, const json_pointe
     check.fail(
         "manifest.variant", at,
         fmt::format("a variant name uses letters, digits, '_', '.' and '-' (and is not . or ..), found \"{}\"", name));
+  check_folder_name_length("manifest.variant", "the variant name", name, at, check);
   if (!patch.is_object())
     check.fail("manifest.type", at,
                fmt::format("expected a merge patch over the base (an object), found {}", describe_value(patch)));
@@ -798,6 +799,9 @@ std::string resolve_name(const json& doc, const manifest_checker& check) {
   } else if (std::any_of(name.begin(), name.end(),
                          [](char c) { return static_cast<unsigned char>(c) < 0x20 || c == 0x7f; })) {
     broken = "a control character";
+  } else {
+    for (std::size_t i = 0; i < name.size() && broken == nullptr; ++i)
+      if (unicode_control_at(name, i) != 0) broken = "a Unicode control or bidirectional formatting character";
   }
   if (broken != nullptr)
     check.fail("manifest.name", where,
@@ -805,6 +809,7 @@ std::string resolve_name(const json& doc, const manifest_checker& check) {
                            "path separator, '..', leading dot or control character; choose the run directory with "
                            "\"output\" (or --out) instead",
                            describe_value(given), broken));
+  check_folder_name_length("manifest.name", "the name", name, where, check);
   return name;
 }
 
@@ -979,8 +984,9 @@ json parse_manifest(const manifest_source& source) {
                                  "that (a real one nests about six): is the file damaged?",
                                  source.name, at.line, at.column, max_manifest_depth));
   }
+  json doc;
   try {
-    return json::parse(source.text);
+    doc = json::parse(source.text);
   } catch (const json::exception&) {
     // Parse errors carry their byte offset, but a number too large for a double arrives as an
     // out_of_range without one; the SAX interface reports the offset for both.
@@ -990,6 +996,10 @@ json parse_manifest(const manifest_source& source) {
     throw user_error("manifest.syntax", fmt::format("{}:{}:{}: {}", source.name, at.line, at.column,
                                                     parse_failure_reason(locator.reason)));
   }
+  // What the parser accepts without a word but a manifest must not say: a key twice, a real read as 0.
+  if (const auto problem = first_text_problem(source.text))
+    throw text_problem_error(fmt::format("{}:{}", source.name, problem->line), *problem, true);
+  return doc;
 }
 
 void apply_override(json& doc, std::string_view assignment) {
@@ -1021,7 +1031,12 @@ void apply_override(json& doc, std::string_view assignment) {
                      fmt::format("override '{}...': its pointer or its value nests more than {} deep",
                                  assignment.substr(0, 40), max_manifest_depth));
   json value = json::parse(value_text, nullptr, false);
-  if (value.is_discarded()) value = value_text;
+  if (value.is_discarded()) {
+    value = value_text;
+  } else if (auto problem = first_text_problem(value_text)) {
+    problem->pointer = pointer / problem->pointer;
+    throw text_problem_error(fmt::format("override '{}'", assignment), *problem, false);
+  }
 
   json* node = &doc;
   json_pointer walked;
@@ -1148,6 +1163,8 @@ void resolve_parts(const json& doc, const manifest_source& source, plugin_resolv
       runnable.push_back(point_name);
       check.part([&] {
         const manifest_checker point_check = variant_check.for_point(point_name, point.sources());
+        check_folder_name_length("manifest.sweep", "the variant name of this point", point_name,
+                                 json_pointer("/sweep"), point_check);
         experiment e = resolve_experiment(with_point(merged, point, point_check), point_name, point_check, plugins);
         e.over = name;
         e.point = point.values;

@@ -100,6 +100,29 @@ std::string describe_value(const json& value) {
   }
 }
 
+user_error text_problem_error(std::string_view place, const text_problem& problem, bool lines) {
+  if (problem.what == text_problem::kind::underflow)
+    return user_error("manifest.range",
+                      fmt::format("{}: {}: {} is too small for a double, which would read it as 0; write 0, or a "
+                                  "number of magnitude at least {:.2g}",
+                                  place, problem.pointer.to_string(), problem.number,
+                                  std::numeric_limits<double>::min()));
+  const std::string where = lines ? fmt::format(", at lines {} and {}", problem.first_line, problem.line) : "";
+  return user_error("manifest.duplicate",
+                    fmt::format("{}: {}: the key '{}' appears twice in one object{}; JSON would keep only the last "
+                                "without a word, so give it once",
+                                place, problem.pointer.to_string(), problem.pointer.back(), where));
+}
+
+void check_folder_name_length(const std::string& id, std::string_view what, const std::string& name,
+                              const json_pointer& where, const manifest_checker& check) {
+  if (name.size() > max_folder_name_bytes)
+    check.fail(id, where,
+               fmt::format("{} {} is {} bytes long, but it names a folder, and a folder's name has at most {} bytes; "
+                           "choose a shorter one",
+                           what, describe_value(name), name.size(), max_folder_name_bytes));
+}
+
 manifest_checker manifest_checker::for_variant(std::string name, const json& patch) const {
   manifest_checker checker(*this);
   checker.shown_name_ = name;

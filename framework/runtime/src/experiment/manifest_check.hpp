@@ -2,7 +2,10 @@
 /// Checking manifest values and saying where a bad one is.
 
 #include <imrl/plugin.hpp>
+#include <imrl/runtime/errors.hpp>
 #include <imrl/runtime/manifest.hpp>
+
+#include "json_text.hpp"
 
 #include <nlohmann/json.hpp>
 
@@ -18,6 +21,11 @@ namespace imrl::runtime {
 
 /// A value as "found ..." shows it: scalars as JSON (long strings shortened), containers by kind.
 [[nodiscard]] std::string describe_value(const nlohmann::json& value);
+
+/// The error a text_problem of JSON text is reported with: "manifest.duplicate" or
+/// "manifest.range", after `place` (the file and the line, or the override), naming the pointer
+/// and, for a key given twice in a file (`lines`), both of its lines.
+[[nodiscard]] user_error text_problem_error(std::string_view place, const text_problem& problem, bool lines);
 
 /// Reports manifest errors naming the file, the line and the JSON pointer of the bad value.
 ///
@@ -126,5 +134,14 @@ private:
   /// For a phase: each pointer its patch sets, and where in the phased document that value is.
   std::vector<std::pair<json_pointer, json_pointer>> phase_sources_;
 };
+
+/// The longest name a folder may have: NAME_MAX of Linux and of the common file systems.
+inline constexpr std::size_t max_folder_name_bytes = 255;
+
+/// Fails at `where` (id `id`) when `name`, the `what` that names a folder (the run directory
+/// runs/<name>, a variant's saved runs), is longer than max_folder_name_bytes: found when the
+/// manifest is checked, not by the first folder a run fails to make after making others.
+void check_folder_name_length(const std::string& id, std::string_view what, const std::string& name,
+                              const nlohmann::json::json_pointer& where, const manifest_checker& check);
 
 } // namespace imrl::runtime
