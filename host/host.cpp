@@ -56,8 +56,21 @@ runtime::manifest load_manifest(const manifest_options& o, registry::registry& r
                                     : nlohmann::json(0);
     doc["seeds"] = {{"count", o.seeds}, {"root", root}};
   }
-  if (!o.out.empty()) doc["output"] = fs::absolute(o.out).string();
-  return runtime::resolve_manifest(doc, source, reg);
+  if (o.out) {
+    if (o.out->empty())
+      throw runtime::user_error("run.output_path",
+                                "--out \"\": an empty path names no run directory; give the run directory's path");
+    doc["output"] = fs::absolute(*o.out).string();
+  }
+  runtime::manifest m = runtime::resolve_manifest(doc, source, reg);
+  // A path the run directory cannot be made at is input to refuse, not a failure midway.
+  std::error_code ec;
+  if (!fs::exists(m.output, ec) && ec == std::errc::too_many_symbolic_link_levels)
+    throw runtime::user_error("run.output_path",
+                              fmt::format("the run directory {} cannot be made: its path leads through a loop of "
+                                          "symbolic links; give another --out, or remove the loop",
+                                          m.output.string()));
+  return m;
 }
 
 std::string single_quoted(const std::string& word) {

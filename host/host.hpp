@@ -13,6 +13,7 @@
 #include <filesystem>
 #include <functional>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -41,7 +42,7 @@ inline constexpr int exit_user_error = 2; ///< bad input: the message says what 
 struct manifest_options {
   std::string file;
   std::vector<std::string> overrides;
-  std::string out;
+  std::optional<std::string> out; ///< --out, when given: an empty one is refused, not ignored
   int seeds = 0;
 };
 void add_manifest_options(CLI::App& cmd, manifest_options& o);

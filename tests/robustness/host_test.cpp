@@ -435,6 +435,29 @@ TEST_F(Host, CheckingABrokenFileFailsItsLoadCheckWithTheLoadersReason) {
                                    std::to_string(image.size()) + " (an interrupted copy or build?); build or copy it again");
 }
 
+TEST_F(Host, AnEmptyOutAndAnOutThroughASymlinkLoopAreInputErrors) {
+  const fs::path m = manifest("out", nlohmann::json::object(), nlohmann::json::object(), 100, 1);
+  const command_result empty = host("run '" + m.string() + "' --no-plot --out ''");
+  EXPECT_EQ(empty.status, 2) << empty.output;
+  EXPECT_EQ(last_line(empty.output),
+            "imrl: [imrl.run.output_path] --out \"\": an empty path names no run directory; give the run directory's "
+            "path");
+  EXPECT_FALSE(fs::exists(fs::current_path() / "runs" / "out")) << "--out '' ran into runs/<name>";
+
+  const fs::path loop = root_ / "loop";
+  fs::create_symlink(loop, loop);
+  for (const fs::path& out : {loop, loop / "below"}) {
+    for (const std::string command : {"run --no-plot", "validate"}) {
+      const command_result refused = host(command + " '" + m.string() + "' --out '" + out.string() + "'");
+      EXPECT_EQ(refused.status, 2) << refused.output;
+      EXPECT_EQ(last_line(refused.output),
+                "imrl: [imrl.run.output_path] the run directory " + out.string() +
+                    " cannot be made: its path leads through a loop of symbolic links; give another --out, or "
+                    "remove the loop");
+    }
+  }
+}
+
 TEST_F(Host, NewRefusesANameThatIsNotAnIdentifierSayingWhatItMayBe) {
   const command_result made = host("new motivation 'Bell Bonus' '" + path("skeleton").string() + "'");
   EXPECT_EQ(made.status, 2) << made.output;
