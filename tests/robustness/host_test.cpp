@@ -296,6 +296,35 @@ TEST_F(Host, WithoutIsolationACrashEndsTheHostButLosesNoFinishedRun) {
 
 TEST_F(Host, AKilledSweepResumesToTheFilesOfAnUninterruptedOne) {
   expect_resume_matches_an_uninterrupted_run(SIGKILL, "");
+TEST_F(Host, APluginThatCallsExitEndsTheHostWithAnErrorNamingItAndTheCall) {
+  const fs::path m = manifest("exits", nlohmann::json::object(),
+                              {{"exits", {{"environment", {{"params", {{"mode", "exit_zero"}, {"at", 700}}}}}}}}, 2000, 1);
+  const fs::path dir = root_ / "run";
+  const command_result r = host("run '" + m.string() + "' --jobs 1 --no-plot --out '" + dir.string() + "'");
+  EXPECT_EQ(r.status, 3) << r.output;
+  EXPECT_NE(r.output.find("imrl: [imrl.plugin.ended_process] plugin test/faulty-world-v1 ended the process (exit) "
+                          "from step() at step 700; "),
+            std::string::npos)
+      << r.output;
+  EXPECT_EQ(records(dir).size(), 1U) << "the base run, which finished before the exit";
+  EXPECT_FALSE(fs::exists(dir / "runs.csv"));
+}
+
+TEST_F(Host, AnIsolatedRunWhosePluginCallsExitFailsAlone) {
+  const fs::path m = manifest("exits", nlohmann::json::object(),
+                              {{"exits", {{"environment", {{"params", {{"mode", "exit_zero"}, {"at", 700}}}}}}}}, 2000, 1);
+  const fs::path dir = root_ / "run";
+  const command_result r = host("run '" + m.string() + "' --isolate --jobs 2 --no-plot --out '" + dir.string() + "'");
+  EXPECT_EQ(r.status, 1) << r.output;
+  EXPECT_NE(r.output.find("[imrl.plugin.ended_process] plugin test/faulty-world-v1 ended the process (exit) from "
+                          "step() at step 700"),
+            std::string::npos)
+      << "the child's report, on the host's stderr: " << r.output;
+  EXPECT_EQ(without_seconds(read_file(dir / "runs.csv")),
+            "variant,seed,status,reason\nbase,0,ok,\n"
+            "exits,0,failed,[imrl.run.crashed] the run's process exited with status 3 before it reported a result\n");
+}
+
 }
 
 TEST_F(Host, AKilledIsolatedSweepLeavesNoRunBehindAndResumesToTheSameFiles) {

@@ -592,6 +592,9 @@ run_result run_one(const experiment& exp, std::uint64_t root_seed, std::uint64_t
 }
 
 std::vector<run_result> run_sweep(const manifest& m, const sweep_options& options) {
+  // Late, after the plugins were loaded: atexit handlers run last registered first, so the report
+  // comes before the plugins' own static destructors would run.
+  report_plugins_ending_the_process();
   const std::size_t per_variant = m.seeds.size();
   std::vector<run_result> results;
   std::vector<pending_run> pending;

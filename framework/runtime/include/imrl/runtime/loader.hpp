@@ -104,8 +104,41 @@ private:
   std::string plugin_id_, call_;
 };
 
-/// Runs `f()`, rethrowing any exception it lets out as plugin_error(plugin_id, call, step).
-/// Costs nothing on the normal path.
+/// The plugin call a thread is making, so that a plugin ending the process in it (exit()) can be
+/// named: see report_plugins_ending_the_process.
+struct plugin_call {
+  std::string_view plugin_id;
+  const char* call;
+  std::int64_t step;
+};
+
+/// The innermost plugin call under way on this thread, or null; guarded sets it.
+inline thread_local const plugin_call* plugin_call_in_progress = nullptr;
+
+/// Marks `call` as the one under way on this thread for its lifetime, restoring the outer one.
+class plugin_call_mark {
+public:
+  explicit plugin_call_mark(const plugin_call& call) noexcept : outer_(plugin_call_in_progress) {
+    plugin_call_in_progress = &call;
+  }
+  ~plugin_call_mark() { plugin_call_in_progress = outer_; }
+  plugin_call_mark(const plugin_call_mark&) = delete;
+  plugin_call_mark& operator=(const plugin_call_mark&) = delete;
+
+private:
+  const plugin_call* outer_;
+};
+
+/// Once this has been called, a plugin that calls exit() or quick_exit() during a guarded call ends
+/// the process with status plugin_ended_process_status and the message
+/// "[imrl.plugin.ended_process] plugin X ended the process (exit) from step() at step N ..." on
+/// stderr, instead of with the status it chose (often 0, which would pass for success). An exit
+/// outside plugin calls is left alone. Registers its handlers once however often it is called.
+void report_plugins_ending_the_process();
+inline constexpr int plugin_ended_process_status = 3;
+
+/// Runs `f()`, rethrowing any exception it lets out as plugin_error(plugin_id, call, step), and
+/// marks the call as under way while it runs. Costs two thread-local stores on the normal path.
 template <class F>
 decltype(auto) guarded(std::string_view plugin_id, const char* call, std::int64_t step, F&& f) {
   try {
@@ -113,6 +146,8 @@ decltype(auto) guarded(std::string_view plugin_id, const char* call, std::int64_
   } catch (const plugin_error&) {
     throw;
   } catch (const std::exception& e) {
+  const plugin_call here{plugin_id, call, step};
+  const plugin_call_mark mark(here);
     throw plugin_error(std::string(plugin_id), call, e.what(), step);
   } catch (...) {
     throw plugin_error(std::string(plugin_id), call, "an exception that is not a std::exception", step);
