@@ -15,24 +15,29 @@ struct status_options {
   bool json = false;
 };
 
+// A damaged record is listed among the runs, and the command still ends with status 2, as when
+// it stopped at the record: the sweep cannot be gathered until the record is deleted.
 int status(const status_options& o) {
   registry::registry reg = make_registry();
   const fs::path dir = fs::absolute(o.dir).lexically_normal();
   const runtime::manifest m = runtime::recorded_manifest(dir, reg);
   const runtime::run_store store = runtime::run_store::open(dir, m);
   const runtime::sweep_status s = runtime::survey(store, m);
+  const int status = s.damaged.empty() ? exit_ok : exit_user_error;
   if (o.json) {
     fmt::print("{}\n", runtime::to_json(s, m).dump(2));
-    return exit_ok;
+    return status;
   }
   fmt::print("{}: {} variant(s) x {} seed(s), {} shard(s)\n", dir.string(), m.variants.size(), m.seeds.size(),
              s.shard_count);
   std::size_t width = 7;
   for (const auto& t : s.variants)
     width = std::max(width, t.variant.size());
-  fmt::print("  {:<{}}  {:>6}  {:>6}  {:>7}\n", "variant", width, "done", "failed", "missing");
+  fmt::print("  {:<{}}  {:>6}  {:>6}  {:>7}  {:>7}\n", "variant", width, "done", "failed", "damaged", "missing");
   for (const auto& t : s.variants)
-    fmt::print("  {:<{}}  {:>6}  {:>6}  {:>7}\n", t.variant, width, t.ok, t.failed, t.missing);
+    fmt::print("  {:<{}}  {:>6}  {:>6}  {:>7}  {:>7}\n", t.variant, width, t.ok, t.failed, t.damaged, t.missing);
+  for (const runtime::damaged_run& r : s.damaged)
+    fmt::print("  damaged: {} seed {} (shard {})\n", m.variants[r.variant_index].variant, r.seed, r.shard);
   for (const runtime::missing_run& r : s.missing)
     fmt::print("  missing: {} seed {} (shard {})\n", m.variants[r.variant_index].variant, r.seed, r.shard);
   if (s.complete()) {
@@ -40,7 +45,11 @@ int status(const status_options& o) {
   } else {
     fmt::print("incomplete shards: {}\n", fmt::join(s.incomplete_shards, " "));
   }
-  return exit_ok;
+  // After the table, on stderr, as every error is reported: what is wrong with each record.
+  std::fflush(stdout);
+  for (const runtime::damaged_run& r : s.damaged)
+    fmt::print(stderr, "imrl: {}\n", r.error.what());
+  return status;
 }
 
 } // namespace

@@ -76,7 +76,10 @@ int submit(const submit_options& o) {
                                 fmt::format("--tasks {}: the sweep in {} is split into {} shards; resume it with "
                                             "--tasks {}",
                                             o.tasks, dir.string(), store.shard_count(), store.shard_count()));
-    shards = runtime::survey(store, m).incomplete_shards;
+    const runtime::sweep_status status = runtime::survey(store, m);
+    // A shard would stop at a damaged record: it is deleted first, as `imrl status` says.
+    if (!status.damaged.empty()) throw status.damaged.front().error;
+    shards = status.incomplete_shards;
   }
 
   runtime::slurm_submission s;

@@ -178,7 +178,7 @@ class shards_test(Scratch):
         self.assertEqual(report["incomplete_shards"], [2])
         self.assertEqual(len(report["missing"]), 6)
         self.assertTrue(all(m["shard"] == 2 for m in report["missing"]))
-        self.assertEqual(report["variants"]["bayesian-surprise"], {"ok": 2, "failed": 0, "missing": 1})
+        self.assertEqual(report["variants"]["bayesian-surprise"], {"ok": 2, "failed": 0, "damaged": 0, "missing": 1})
 
         status, out = imrl("gather", self.dir, "--no-plot", "--partial")
         self.assertEqual(status, 0, out)

@@ -13,6 +13,8 @@
 #include <chrono>
 #include <csignal>
 #include <cstdio>
+#include <fstream>
+#include <functional>
 #include <map>
 #include <sstream>
 #include <sys/stat.h>
@@ -384,6 +386,62 @@ TEST_F(Host, ARecordThatIsAFifoIsReportedAsDamagedByStatusGatherAndResumeWithout
     EXPECT_EQ(r.status, 2) << command << "\n" << r.output;
     EXPECT_EQ(last_line(r.output), damaged) << command;
   }
+}
+
+// imrl status lists a damaged record among the runs, with its reason, and goes on to the others,
+// where it stopped at the first; it still exits 2, since the sweep cannot be gathered so.
+// `m`: a manifest of one variant, base, with 3 seeds.
+void expect_status_lists_a_damaged_record(const fs::path& m, const fs::path& dir,
+                                          const std::function<void(const fs::path&)>& damage,
+                                          const std::string& reason) {
+  ASSERT_EQ(host("run '" + m.string() + "' --no-plot --out '" + dir.string() + "'").status, 0);
+  const fs::path record = dir / ".imrl" / "runs" / "base" / "1.run";
+  damage(record);
+  const command_result r = host("status '" + dir.string() + "'");
+  EXPECT_EQ(r.status, 2) << r.output;
+  EXPECT_NE(r.output.find("  variant    done  failed  damaged  missing\n"
+                          "  base          2       0        1        0\n"
+                          "  damaged: base seed 1 (shard 0)\n"
+                          "incomplete shards: 0\n"),
+            std::string::npos)
+      << r.output;
+  EXPECT_EQ(last_line(r.output), "imrl: [imrl.run.damaged_record] the record of variant base seed 1 (" +
+                                     record.string() + ") cannot be read back: " + reason +
+                                     "; delete it, and --resume runs that run again");
+
+  const command_result json = host("status '" + dir.string() + "' --json 2>/dev/null");
+  EXPECT_EQ(json.status, 2) << json.output;
+  const nlohmann::json report = nlohmann::json::parse(json.output);
+  EXPECT_EQ(report["variants"]["base"], (nlohmann::json{{"ok", 2}, {"failed", 0}, {"damaged", 1}, {"missing", 0}}));
+  ASSERT_EQ(report["damaged"].size(), 1U);
+  EXPECT_EQ(report["damaged"][0]["seed"], 1);
+  EXPECT_NE(report["damaged"][0]["error"].get<std::string>().find(reason), std::string::npos) << json.output;
+  EXPECT_FALSE(report["complete"]);
+}
+
+TEST_F(Host, StatusListsATruncatedRecordAmongTheRuns) {
+  expect_status_lists_a_damaged_record(
+      manifest("small", nlohmann::json::object(), nlohmann::json::object(), 500, 3), root_ / "run",
+      [](const fs::path& record) { fs::resize_file(record, 20); }, "its packed contents are damaged");
+}
+
+TEST_F(Host, StatusListsAGarbageRecordAmongTheRuns) {
+  expect_status_lists_a_damaged_record(
+      manifest("small", nlohmann::json::object(), nlohmann::json::object(), 500, 3), root_ / "run",
+      [](const fs::path& record) {
+        std::ofstream(record, std::ios::binary | std::ios::trunc) << std::string(300, '\x9c');
+      },
+      "its checksum does not match its contents");
+}
+
+TEST_F(Host, StatusListsARecordThatIsAFolderAmongTheRuns) {
+  expect_status_lists_a_damaged_record(
+      manifest("small", nlohmann::json::object(), nlohmann::json::object(), 500, 3), root_ / "run",
+      [](const fs::path& record) {
+        fs::remove(record);
+        fs::create_directory(record);
+      },
+      "it is a folder, not a file");
 }
 
 TEST_F(Host, AnUnfinishedSweepIsNeitherOverwrittenNorMistakenForAFinishedOne) {

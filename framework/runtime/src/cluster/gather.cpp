@@ -57,8 +57,16 @@ sweep_status survey(const run_store& store, const manifest& m) {
     const std::size_t v = i / per_variant;
     const std::uint64_t seed = m.seeds[i % per_variant];
     sweep_status::variant_tally& tally = status.variants[v];
-    if (const std::optional<run_result> saved = store.load(m, v, seed)) {
-      ++(saved->ok ? tally.ok : tally.failed);
+    try {
+      if (const std::optional<run_result> saved = store.load(m, v, seed)) {
+        ++(saved->ok ? tally.ok : tally.failed);
+        continue;
+      }
+    } catch (const user_error& e) {
+      if (e.id() != "run.damaged_record") throw;
+      ++tally.damaged;
+      status.damaged.push_back({v, seed, i % status.shard_count, e});
+      incomplete[i % status.shard_count] = true;
       continue;
     }
     ++tally.missing;
@@ -74,17 +82,24 @@ json to_json(const sweep_status& status, const manifest& m) {
   json variants = json::object();
   std::size_t ok = 0, failed = 0;
   for (const sweep_status::variant_tally& t : status.variants) {
-    variants[t.variant] = {{"ok", t.ok}, {"failed", t.failed}, {"missing", t.missing}};
+    variants[t.variant] = {{"ok", t.ok}, {"failed", t.failed}, {"damaged", t.damaged}, {"missing", t.missing}};
     ok += t.ok;
     failed += t.failed;
   }
   json missing = json::array();
   for (const missing_run& r : status.missing)
     missing.push_back({{"variant", m.variants[r.variant_index].variant}, {"seed", r.seed}, {"shard", r.shard}});
+  json damaged = json::array();
+  for (const damaged_run& r : status.damaged)
+    damaged.push_back({{"variant", m.variants[r.variant_index].variant},
+                       {"seed", r.seed},
+                       {"shard", r.shard},
+                       {"error", r.error.what()}});
   return {{"runs", m.variants.size() * m.seeds.size()},
           {"ok", ok},
           {"failed", failed},
           {"missing", missing},
+          {"damaged", damaged},
           {"shards", status.shard_count},
           {"incomplete_shards", status.incomplete_shards},
           {"variants", variants},

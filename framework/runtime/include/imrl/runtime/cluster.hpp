@@ -5,6 +5,7 @@
 /// process. `imrl submit` runs the shards as a Slurm job array, with the gathering as a job that
 /// depends on it.
 
+#include <imrl/runtime/errors.hpp>
 #include <imrl/runtime/manifest.hpp>
 #include <imrl/runtime/run_store.hpp>
 #include <imrl/runtime/runner.hpp>
@@ -60,21 +61,32 @@ struct gathered_runs {
 };
 [[nodiscard]] gathered_runs gather_runs(const run_store& store, const manifest& m);
 
-/// Runs done (ok), failed and missing, per variant; the shards with missing runs.
+/// A run whose record cannot be read back (run_store::load threw "run.damaged_record"), with
+/// that error: survey lists it rather than stopping at it, so that a status shows every run.
+struct damaged_run {
+  std::size_t variant_index;
+  std::uint64_t seed;
+  std::size_t shard;
+  user_error error;
+};
+
+/// Runs done (ok), failed, damaged and missing, per variant; the shards with missing or damaged
+/// runs (a damaged record is deleted and its run run again).
 struct sweep_status {
   struct variant_tally {
     std::string variant;
-    std::size_t ok = 0, failed = 0, missing = 0;
+    std::size_t ok = 0, failed = 0, damaged = 0, missing = 0;
   };
   std::vector<variant_tally> variants;
   std::vector<missing_run> missing;
+  std::vector<damaged_run> damaged;
   std::size_t shard_count = 1;
   std::vector<std::size_t> incomplete_shards;
-  [[nodiscard]] bool complete() const noexcept { return missing.empty(); }
+  [[nodiscard]] bool complete() const noexcept { return missing.empty() && damaged.empty(); }
 };
 [[nodiscard]] sweep_status survey(const run_store& store, const manifest& m);
-/// `status` as JSON (imrl status --json): the counts per variant, the missing runs with their
-/// shards, and the incomplete shards.
+/// `status` as JSON (imrl status --json): the counts per variant, the missing and the damaged
+/// runs with their shards (a damaged one with its reason), and the incomplete shards.
 [[nodiscard]] nlohmann::json to_json(const sweep_status& status, const manifest& m);
 
 /// What `imrl submit` submits: the sweep of `manifest_file` (with `overrides` and `seeds`) into
