@@ -8,6 +8,7 @@
 #include <poll.h>
 #include <signal.h>
 #include <sys/mman.h>
+#include <sys/prctl.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -121,6 +122,23 @@ std::optional<child_outcome> decode(std::string_view name, const std::string& te
   return out;
 }
 
+/// Whether the check's process has ended; it stays unreaped (a zombie), so its pid, which is its
+/// group's id, cannot be reused before end_group has killed the group.
+bool has_ended(pid_t pid) {
+  siginfo_t info{};
+  return ::waitid(P_PID, static_cast<id_t>(pid), &info, WEXITED | WNOHANG | WNOWAIT) == 0 && info.si_pid == pid;
+}
+
+/// Kills the check's process and every process it or the plugin started that is still in its group.
+void end_group(pid_t pid) noexcept {
+  ::kill(-pid, SIGKILL);
+  ::kill(pid, SIGKILL); // in case the child had not yet made its group
+}
+
+/// How often the parent looks whether the check's process has ended while a process it forked
+/// still holds the pipes open: short next to a check, long next to a poll.
+constexpr int ended_poll_ms = 20;
+
 /// The last lines of what the child printed.
 std::string output_tail(std::string_view text) {
   while (!text.empty() && (text.back() == '\n' || text.back() == ' '))
@@ -199,7 +217,13 @@ child_outcome failure(std::string_view name, std::string expected, std::string a
 }
 
 [[noreturn]] void run_child(const std::function<child_outcome()>& body, int result_fd, int output_fd,
-                            activity_slot* slot) {
+                            activity_slot* slot, pid_t parent) {
+  // A group of its own, which the parent ends whole: the processes a plugin forks are killed with
+  // the check instead of outliving it (and holding its pipes open, which looked like a hang).
+  ::setpgid(0, 0);
+  // Out of the terminal's group, Ctrl-C no longer reaches the check; it dies with the parent.
+  ::prctl(PR_SET_PDEATHSIG, SIGKILL);
+  if (::getppid() != parent) ::_exit(0);
   ::dup2(output_fd, STDOUT_FILENO);
   ::dup2(output_fd, STDERR_FILENO);
   child_slot = slot;
@@ -243,9 +267,11 @@ child_outcome run_in_child(std::string_view name, std::string_view expectation, 
   pipe_pair output_pipe;
   std::fflush(nullptr); // else the child would print the parent's buffered output a second time
   const clock::time_point started = clock::now();
+  const pid_t parent = ::getpid();
   const pid_t pid = ::fork();
   if (pid < 0) throw std::system_error(errno, std::generic_category(), "fork");
-  if (pid == 0) run_child(body, result_pipe.write_end(), output_pipe.write_end(), slot.get());
+  if (pid == 0) run_child(body, result_pipe.write_end(), output_pipe.write_end(), slot.get(), parent);
+  ::setpgid(pid, pid); // here too, so that the group exists whichever of the two runs first
 
   result_pipe.close_write();
   output_pipe.close_write();
@@ -256,13 +282,21 @@ child_outcome run_in_child(std::string_view name, std::string_view expectation, 
   const clock::time_point deadline = started + limit;
   bool timed_out = false;
   std::array<char, 4096> buffer{};
+  bool ended = false;
   while (fds[0].fd >= 0 || fds[1].fd >= 0) {
     const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(deadline - clock::now());
     if (left.count() <= 0) {
       timed_out = true;
       break;
     }
-    const int ready = ::poll(fds.data(), fds.size(), static_cast<int>(std::max<std::int64_t>(left.count(), 1)));
+    // The check has ended though its pipes are still open: a process it forked holds them. Ending
+    // the group closes them, and what is left in them is read to the end.
+    if (!ended && has_ended(pid)) {
+      ended = true;
+      end_group(pid);
+    }
+    const int ready = ::poll(fds.data(), fds.size(),
+                             static_cast<int>(std::clamp<std::int64_t>(left.count(), 1, ended_poll_ms)));
     if (ready < 0 && errno != EINTR) throw std::system_error(errno, std::generic_category(), "poll");
     for (std::size_t i = 0; ready > 0 && i < fds.size(); ++i) {
       if (fds[i].fd < 0 || (fds[i].revents & (POLLIN | POLLHUP | POLLERR)) == 0) continue;
@@ -275,7 +309,7 @@ child_outcome run_in_child(std::string_view name, std::string_view expectation, 
       }
     }
   }
-  if (timed_out) ::kill(pid, SIGKILL);
+  end_group(pid); // at the time limit, and after the check, so that nothing it started survives it
   int status = 0;
   while (::waitpid(pid, &status, 0) < 0 && errno == EINTR) {
   }

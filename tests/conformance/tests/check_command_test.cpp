@@ -2,11 +2,18 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include <signal.h>
 #include <sys/wait.h>
+#include <unistd.h>
 
 #include <array>
+#include <chrono>
 #include <cstdio>
+#include <filesystem>
+#include <fstream>
 #include <string>
+#include <thread>
+#include <vector>
 
 namespace {
 
@@ -95,6 +102,42 @@ TEST(CheckCommand, ParamsAreValidatedAsTheHostDoes) {
   const auto r = host("check --only params.bounds --params '{\"bonus\": -1}' " + fixture("good_signal"));
   EXPECT_EQ(r.status, 1) << r.out;
   EXPECT_NE(r.out.find("/motivation/0/params/bonus"), std::string::npos) << r.out;
+}
+
+/// The processes named forked-sleeper (the forking world's children) that are alive, not zombies.
+std::vector<pid_t> forked_sleepers() {
+  std::vector<pid_t> found;
+  std::error_code ec;
+  for (const auto& entry : std::filesystem::directory_iterator("/proc", ec)) {
+    const std::string name = entry.path().filename().string();
+    if (name.find_first_not_of("0123456789") != std::string::npos) continue;
+    std::ifstream stat(entry.path() / "stat");
+    std::string line;
+    std::getline(stat, line);
+    // pid (comm) state ...
+    const std::size_t open = line.find('('), close = line.rfind(')');
+    if (open == std::string::npos || close == std::string::npos || close + 2 >= line.size()) continue;
+    if (line.substr(open + 1, close - open - 1) == "forked-sleeper" && line[close + 2] != 'Z')
+      found.push_back(std::stoi(name));
+  }
+  return found;
+}
+
+TEST(CheckCommand, AProcessThePluginForksNeitherMakesACheckHangNorOutlivesIt) {
+  const auto started = std::chrono::steady_clock::now();
+  const auto r = host("check --timeout 5 --only environment.spec --only environment.rewards " + fixture("forking_world"));
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+  EXPECT_EQ(r.status, 0) << r.out;
+  EXPECT_EQ(r.out.find("endless loop"), std::string::npos) << r.out;
+  EXPECT_LT(seconds, 5.0) << "no check waited for its time limit";
+  // SIGKILL is delivered at once, but a killed process may take a moment to be gone.
+  std::vector<pid_t> left = forked_sleepers();
+  for (int tries = 0; !left.empty() && tries < 50; ++tries) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    left = forked_sleepers();
+  }
+  EXPECT_TRUE(left.empty()) << left.size() << " forked processes outlived imrl check";
+  for (const pid_t pid : left) ::kill(pid, SIGKILL);
 }
 
 } // namespace
