@@ -64,8 +64,9 @@ else
     -DCMAKE_MODULE_LINKER_FLAGS="$link_flags" -DIMRL_CHECK_TIMEOUT=60
   cmake --build build-sanitize -j "$jobs"
   # Leak checking runs at each test program's exit and, in the plugin lifetime test, right after
-  # plugins are unloaded.
-  ASAN_OPTIONS=detect_leaks=1 \
+  # plugins are unloaded. Under the sanitizers MiniGrid's solvability search is about 50 times
+  # slower, so it checks 100 layouts of each family here; the test job checks 1,000.
+  IMRL_MINIGRID_LAYOUTS=100 ASAN_OPTIONS=detect_leaks=1 \
     UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
     ctest --test-dir build-sanitize --output-on-failure -j "$jobs"
   IMRL_FUZZ_SEED=1 bash tests/fuzz/run_fuzz.sh build-sanitize 60
