@@ -79,6 +79,15 @@ std::map<std::string, std::string> records(const fs::path& dir) {
   return found;
 }
 
+/// The run that a record of `dir`'s store holds, whatever the fingerprint it was saved with.
+imrl::runtime::run_result decode_saved(const std::string& bytes, const std::string& variant, std::uint64_t seed) {
+  try {
+    return imrl::runtime::decode_run(bytes, variant, seed, "");
+  } catch (const imrl::runtime::record_of_another_run& e) {
+    return imrl::runtime::decode_run(bytes, variant, seed, e.found);
+  }
+}
+
 /// Every file below `dir`, relative to it.
 std::vector<std::string> files_below(const fs::path& dir) {
   std::vector<std::string> found;
@@ -185,7 +194,7 @@ protected:
     for (const auto& [file, bytes] : saved) {
       const std::string variant = file.substr(0, file.find('/'));
       const std::uint64_t seed = std::stoull(file.substr(file.find('/') + 1));
-      EXPECT_NO_THROW(static_cast<void>(imrl::runtime::decode_run(bytes, variant, seed))) << file;
+      EXPECT_NO_THROW(static_cast<void>(decode_saved(bytes, variant, seed))) << file;
     }
 
     args.push_back("--resume");
@@ -215,7 +224,7 @@ protected:
     for (const auto& [file, bytes] : saved) {
       const std::string variant = file.substr(0, file.find('/'));
       const std::uint64_t seed = std::stoull(file.substr(file.find('/') + 1));
-      EXPECT_EQ(seconds.at(file), fmt::format("{:.3f}", imrl::runtime::decode_run(bytes, variant, seed).seconds)) << file;
+      EXPECT_EQ(seconds.at(file), fmt::format("{:.3f}", decode_saved(bytes, variant, seed).seconds)) << file;
     }
     auto provenance = nlohmann::json::parse(read_file(dir / "provenance.json"));
     auto reference_provenance = nlohmann::json::parse(read_file(reference / "provenance.json"));

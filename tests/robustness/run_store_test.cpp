@@ -5,6 +5,7 @@
 
 #include <imrl/runtime/results.hpp>
 #include <imrl/runtime/run_store.hpp>
+#include <imrl/runtime/sha256.hpp>
 
 #include "run_record.hpp"
 
@@ -120,7 +121,7 @@ std::string resealed(std::string record, std::size_t offset, const std::string& 
 
 std::string decode_failure(std::string_view bytes, std::string_view variant, std::uint64_t seed) {
   try {
-    static_cast<void>(decode_run(bytes, variant, seed));
+    static_cast<void>(decode_run(bytes, variant, seed, ""));
   } catch (const std::runtime_error& e) {
     return e.what();
   }
@@ -129,9 +130,9 @@ std::string decode_failure(std::string_view bytes, std::string_view variant, std
 
 TEST(RunRecord, ReadsBackEveryFieldBitForBit) {
   const run_result r = awkward_result();
-  const std::string bytes = encode_run(r, "base");
-  expect_identical(decode_run(bytes, "base", 3), r);
-  EXPECT_EQ(encode_run(decode_run(bytes, "base", 3), "base"), bytes);
+  const std::string bytes = encode_run(r, "base", "");
+  expect_identical(decode_run(bytes, "base", 3, ""), r);
+  EXPECT_EQ(encode_run(decode_run(bytes, "base", 3, ""), "base", ""), bytes);
 
   const imrl::runtime::manifest m = resolve_linked(faulty_manifest(nlohmann::json::object()), "unused");
   const run_result trained = run_one(m.variants[0], m.root_seed, 1);
@@ -139,11 +140,11 @@ TEST(RunRecord, ReadsBackEveryFieldBitForBit) {
   ASSERT_FALSE(trained.intrinsic.empty());
   ASSERT_FALSE(trained.evaluation.empty());
   ASSERT_FALSE(trained.reports.empty());
-  expect_identical(decode_run(encode_run(trained, "base"), "base", 1), trained);
+  expect_identical(decode_run(encode_run(trained, "base", "f1"), "base", 1, "f1"), trained);
 }
 
 TEST(RunRecord, RefusesDamageSayingWhat) {
-  const std::string bytes = encode_run(awkward_result(), "base");
+  const std::string bytes = encode_run(awkward_result(), "base", "");
   EXPECT_EQ(decode_failure("", "base", 3), "it is too short to be a record");
   EXPECT_EQ(decode_failure(bytes.substr(0, bytes.size() / 2), "base", 3), "its checksum does not match its contents");
   std::string flipped = bytes;
@@ -155,7 +156,7 @@ TEST(RunRecord, RefusesDamageSayingWhat) {
   std::string format_one(8, '\0');
   format_one[0] = 1;
   EXPECT_EQ(decode_failure(resealed(bytes, 16, format_one), "base", 3),
-            "it has record format 1, and this imrl reads format 5");
+            "it has record format 1, and this imrl reads format 6");
   EXPECT_EQ(decode_failure(resealed(bytes, 8, "IMRL-RUN"), "base", 3), "it is not a run record");
   // A count claiming more rows than the record holds never allocates them.
   const std::string huge(8, '\xff');
@@ -201,7 +202,7 @@ TEST_F(RunStore, SavesEachRecordPackedAndReadsItBackBitForBit) {
   ASSERT_TRUE(trained.ok) << trained.error;
   store.save(m, trained);
   const std::string saved = read_file(dir / ".imrl" / "runs" / "base" / "0.run");
-  const std::string record = encode_run(trained, "base");
+  const std::string record = encode_run(trained, "base", store.fingerprint(m, 0, 0));
   EXPECT_TRUE(saved.starts_with("imrl-rz1"));
   EXPECT_EQ(saved, imrl::runtime::pack_record(record));
   EXPECT_LT(saved.size(), record.size() / 2) << "a trained run's record packs to a fraction of its size";
@@ -211,7 +212,7 @@ TEST_F(RunStore, SavesEachRecordPackedAndReadsItBackBitForBit) {
   // Packed bytes that are damaged are refused, whichever byte it is.
   std::string flipped = saved;
   flipped[saved.size() / 2] = static_cast<char>(flipped[saved.size() / 2] ^ 0x10);
-  EXPECT_THROW(static_cast<void>(decode_run(flipped, "base", 0)), std::runtime_error);
+  EXPECT_THROW(static_cast<void>(decode_run(flipped, "base", 0, store.fingerprint(m, 0, 0))), std::runtime_error);
 }
 
 TEST_F(RunStore, ADamagedRecordIsAnErrorNamingItsFile) {
@@ -464,6 +465,15 @@ TEST_F(RunStore, ResumeRefusesAnotherManifestNamingEachValue) {
   EXPECT_NE(seeds.find("/seeds/list: absent in the run directory, [0,1,5] in this manifest"), std::string::npos) << seeds;
 }
 
+/// `sweep` (a sweep.json) with the fingerprint of what it holds, as a sweep with those values
+/// would have written it.
+nlohmann::json refingerprinted(nlohmann::json sweep) {
+  nlohmann::json manifest = sweep["manifest"];
+  manifest.erase("output");
+  sweep["fingerprint"] = sha256_hex(nlohmann::json{{"manifest", manifest}, {"plugins", sweep["plugins"]}}.dump());
+  return sweep;
+}
+
 TEST_F(RunStore, ResumeRefusesAPluginWhoseFileChanged) {
   const fs::path dir = root_ / "run";
   const imrl::runtime::manifest m = resolve_linked(faulty_manifest(nlohmann::json::object()), dir);
@@ -471,7 +481,7 @@ TEST_F(RunStore, ResumeRefusesAPluginWhoseFileChanged) {
   auto sweep = nlohmann::json::parse(read_file(dir / ".imrl" / "sweep.json"));
   sweep["plugins"]["test/faulty-world-v1"]["sha256"] = "0123abcd";
   sweep["plugins"]["imrl/q-learning-v1"]["version"] = "0.9.0";
-  write_file(dir / ".imrl" / "sweep.json", sweep.dump());
+  write_file(dir / ".imrl" / "sweep.json", refingerprinted(sweep).dump());
   EXPECT_EQ(resume_failure(dir, m),
             "[imrl.run.resume_mismatch] cannot resume " + dir.string() +
                 ": its sweep was started with other values (plugin imrl/q-learning-v1 version: \"0.9.0\" in the run "
@@ -492,6 +502,71 @@ TEST_F(RunStore, ResumeNeedsAStoreThatCanBeRead) {
                                         (dir / ".imrl" / "sweep.json").string() +
                                         " is damaged or from another version of imrl; start the sweep over with "
                                         "--force");
+}
+
+TEST_F(RunStore, ARecordOfAnotherSweepIsRefusedNamingTheRunAndBothFingerprints) {
+  // What two sweeps writing into one directory left: a sweep.json of one, records of the other.
+  nlohmann::json doc = faulty_manifest(nlohmann::json::object());
+  const fs::path ours = root_ / "ours", theirs = root_ / "theirs";
+  const imrl::runtime::manifest m = resolve_linked(doc, ours);
+  doc["steps"] = 3000;
+  const imrl::runtime::manifest other = resolve_linked(doc, theirs);
+  const run_store store = run_store::create(ours, m, "c", "t");
+  const run_store their_store = run_store::create(theirs, other, "c", "t");
+  run_result r = awkward_result();
+  r.seed = 0;
+  their_store.save(other, r);
+  fs::copy_file(theirs / ".imrl" / "runs" / "base" / "0.run", ours / ".imrl" / "runs" / "base" / "0.run");
+  const std::string expected = store.fingerprint(m, 0, 0), found = their_store.fingerprint(other, 0, 0);
+  ASSERT_NE(expected, found);
+  EXPECT_EQ(expected.size(), 64U);
+  EXPECT_TRUE(store.holds(m, 0, 0));
+  EXPECT_EQ(load_failure(store, m),
+            "[imrl.run.foreign_record] the record of variant base seed 0 (" +
+                (ours / ".imrl" / "runs" / "base" / "0.run").string() +
+                ") is not this sweep's: it was saved for a run with fingerprint " + found.substr(0, 16) +
+                ", and this sweep's variant base seed 0 has fingerprint " + expected.substr(0, 16) +
+                " (another manifest, --set, or plugin files); delete it, and --resume runs that run again");
+  // The same run in a sweep with more seeds, or in a directory moved elsewhere, is the same run.
+  doc["steps"] = 2000;
+  doc["seeds"]["count"] = 5;
+  const imrl::runtime::manifest more_seeds = resolve_linked(doc, root_ / "elsewhere");
+  const run_store wider = run_store::create(root_ / "wider", more_seeds, "c", "t");
+  EXPECT_EQ(wider.fingerprint(more_seeds, 0, 0), expected);
+  EXPECT_NE(wider.fingerprint(more_seeds, 0, 1), expected);
+}
+
+TEST_F(RunStore, ASweepJsonChangedByHandIsRefusedByResumeShardsAndReaders) {
+  const fs::path dir = root_ / "run";
+  const imrl::runtime::manifest m = resolve_linked(faulty_manifest(nlohmann::json::object()), dir);
+  static_cast<void>(run_store::create(dir, m, "c", "t"));
+  const fs::path file = dir / ".imrl" / "sweep.json";
+  auto sweep = nlohmann::json::parse(read_file(file));
+  const std::string written_with = sweep["fingerprint"].get<std::string>();
+  sweep["manifest"]["steps"] = 60000;
+  write_file(file, sweep.dump(2));
+  const std::string held = refingerprinted(sweep)["fingerprint"].get<std::string>();
+  const std::string refusal = "[imrl.run.edited_sweep] " + file.string() +
+                              " was changed after imrl wrote it: its manifest and plugins have fingerprint " +
+                              held.substr(0, 16) + ", and it records " + written_with.substr(0, 16) +
+                              ", so it no longer describes the sweep that saved the runs; restore the file, or "
+                              "start the sweep over with --force";
+  EXPECT_EQ(resume_failure(dir, m), refusal);
+  const auto failure = [](const auto& step) {
+    try {
+      step();
+    } catch (const user_error& e) {
+      return std::string(e.what());
+    }
+    return std::string("taken");
+  };
+  EXPECT_EQ(failure([&] { static_cast<void>(run_store::open(dir, m)); }), refusal);
+  EXPECT_EQ(failure([&] { static_cast<void>(run_store::recorded_sweep(dir)); }), refusal);
+  EXPECT_EQ(failure([&] { static_cast<void>(run_store::join(dir, m, {0, 2}, "c", "t")); }), refusal);
+  // A sweep.json without a fingerprint is just as unknown.
+  sweep.erase("fingerprint");
+  write_file(file, sweep.dump(2));
+  EXPECT_NE(resume_failure(dir, m).find(", and it records none, so"), std::string::npos);
 }
 
 TEST_F(RunStore, WritesAtomicallyOverAnOldFile) {

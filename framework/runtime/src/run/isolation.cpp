@@ -87,7 +87,8 @@ std::string read_all(int fd) {
   if (::getppid() != parent) ::_exit(0);
   try {
     const run_result r = run_one(m.variants[p.variant_index], m.root_seed, p.seed, counter, run_limits{stop, 0.0});
-    write_all(fd, r.interrupted ? std::string(interrupted_marker) : encode_run(r, m.variants[p.variant_index].variant));
+    write_all(fd, r.interrupted ? std::string(interrupted_marker)
+                                : encode_run(r, m.variants[p.variant_index].variant, ""));
   } catch (...) {
     // Nothing written: the parent reports that no result came.
   }
@@ -145,7 +146,9 @@ run_result outcome(const child& c, int status, const manifest& m, std::int64_t s
                   fmt::format("the run's process exited with status {} before it reported a result", exit_status));
   if (result == interrupted_marker) return interrupted(c);
   try {
-    run_result r = decode_run(result, variant, c.run.seed);
+    // No fingerprint between a run's process and its parent, which knows the run; the store
+    // saves the run with its own (run_store::save).
+    run_result r = decode_run(result, variant, c.run.seed, "");
     r.variant_index = c.run.variant_index;
     return r;
   } catch (const std::runtime_error& e) {

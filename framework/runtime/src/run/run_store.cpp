@@ -28,10 +28,13 @@ namespace fs = std::filesystem;
 using json = nlohmann::json;
 
 // Bumped whenever the record layout changes: a store written by another version is refused, not
-// misread.
-constexpr std::uint32_t record_format = 5;
+// misread. 6: the run's fingerprint after its seed.
+constexpr std::uint32_t record_format = 6;
 constexpr std::string_view record_magic = "imrl-run";
-constexpr std::uint32_t sweep_format = 1;
+// 2: the sweep's fingerprint.
+constexpr std::uint32_t sweep_format = 2;
+// Of a fingerprint, the hex digits that messages show: enough to tell two apart.
+constexpr std::size_t shown_fingerprint = 16;
 // A saved record is packed: this magic, the record's size (8 bytes) and the record compressed
 // with zlib. A record is mostly doubles and counters that repeat: packed, it takes a fraction of
 // the disk, for a few milliseconds of a run that took hundreds.
@@ -284,14 +287,31 @@ std::vector<std::string> differences(const json& stored, const manifest& m, cons
 }
 
 /// differences(), the first few of them, in one line; "" when there are none.
-std::string listed_differences(const json& stored, const manifest& m) {
-  const std::vector<std::string> found = differences(stored, m, plugin_identities(m));
+std::string listed_differences(const json& stored, const manifest& m, const json& current_plugins) {
+  const std::vector<std::string> found = differences(stored, m, current_plugins);
   constexpr std::size_t listed = 8;
   std::string list;
   for (std::size_t i = 0; i < std::min(listed, found.size()); ++i)
     list += (i ? "; " : "") + found[i];
   if (found.size() > listed) list += fmt::format("; and {} more", found.size() - listed);
   return list;
+}
+
+/// The fingerprint of a sweep (sweep.json's "fingerprint"): of its resolved manifest, its output
+/// folder aside (a run directory may be moved), and its plugins. Written with sweep.json and
+/// checked whenever it is read, so that a sweep.json changed by hand or by another program is
+/// refused, not taken for the sweep that saved the runs.
+std::string sweep_fingerprint(const json& resolved, const json& plugins) {
+  return sha256_hex(json{{"manifest", without_output(resolved)}, {"plugins", plugins}}.dump());
+}
+
+/// What every run of `m` shares of its fingerprint (run_store::fingerprint): the resolved manifest
+/// without its output folder and its seed list (a run is the same run in a sweep of more seeds),
+/// the root seed, and the plugins' versions and file hashes.
+std::string shared_run_fingerprint(const manifest& m, const json& plugins) {
+  json resolved = without_output(m.resolved);
+  resolved.erase("seeds");
+  return sha256_hex(json{{"manifest", resolved}, {"root_seed", m.root_seed}, {"plugins", plugins}}.dump());
 }
 
 json read_sweep(const fs::path& dir) {
@@ -303,6 +323,15 @@ json read_sweep(const fs::path& dir) {
                      fmt::format("cannot resume {}: its sweep state {} is damaged or from another version of imrl; "
                                  "start the sweep over with --force",
                                  dir.string(), file.string()));
+  const std::string recorded = member_or(sweep, "fingerprint", json(std::string())).get<std::string>();
+  const std::string held = sweep_fingerprint(sweep["manifest"], member_or(sweep, "plugins", json::object()));
+  if (recorded != held)
+    throw user_error("run.edited_sweep",
+                     fmt::format("{} was changed after imrl wrote it: its manifest and plugins have fingerprint {}, "
+                                 "and it records {}, so it no longer describes the sweep that saved the runs; "
+                                 "restore the file, or start the sweep over with --force",
+                                 file.string(), held.substr(0, shown_fingerprint),
+                                 recorded.empty() ? "none" : recorded.substr(0, shown_fingerprint)));
   return sweep;
 }
 
@@ -310,12 +339,17 @@ void write_sweep(const fs::path& dir, const json& sweep) {
   write_file_atomically(sweep_file(dir), sweep.dump(2) + "\n");
 }
 
-json new_sweep(const manifest& m, const std::string& command, const std::string& started_at) {
+json new_sweep(const manifest& m, const json& plugins, const std::string& command, const std::string& started_at) {
   json plugin_dirs = json::array();
   for (const fs::path& p : m.plugin_path)
     plugin_dirs.push_back(p.string());
-  return {{"format", sweep_format},          {"manifest", m.resolved}, {"plugin_dirs", plugin_dirs},
-          {"plugins", plugin_identities(m)}, {"command", command},     {"started_at", started_at},
+  return {{"format", sweep_format},
+          {"manifest", m.resolved},
+          {"fingerprint", sweep_fingerprint(m.resolved, plugins)},
+          {"plugin_dirs", plugin_dirs},
+          {"plugins", plugins},
+          {"command", command},
+          {"started_at", started_at},
           {"resumed_at", json::array()}};
 }
 
@@ -373,9 +407,11 @@ void make_record_folders(const fs::path& dir, const manifest& m) {
 }
 
 /// The record of `r` at the start of `buffer`; see record_writer.
-std::string_view encode_run_into(std::string& buffer, const run_result& r, std::string_view variant) {
+std::string_view encode_run_into(std::string& buffer, const run_result& r, std::string_view variant,
+                                 std::string_view fingerprint) {
   constexpr std::size_t word = sizeof(std::uint64_t);
-  std::size_t size = record_writer::text_size(record_magic) + word + record_writer::text_size(variant) + word + 1 +
+  std::size_t size = record_writer::text_size(record_magic) + word + record_writer::text_size(variant) + word +
+                     record_writer::text_size(fingerprint) + 1 +
                      record_writer::text_size(r.error) + 2 * word + word;
   for (const std::string& name : r.event_names) size += record_writer::text_size(name);
   size += word;
@@ -395,6 +431,7 @@ std::string_view encode_run_into(std::string& buffer, const run_result& r, std::
   w.u64(record_format);
   w.text(variant);
   w.u64(r.seed);
+  w.text(fingerprint);
   w.flag(r.ok);
   w.text(r.error);
   w.f64(r.seconds);
@@ -455,11 +492,17 @@ std::string_view encode_run_into(std::string& buffer, const run_result& r, std::
 
 } // namespace
 
-std::string encode_run(const run_result& r, std::string_view variant) {
+std::string encode_run(const run_result& r, std::string_view variant, std::string_view fingerprint) {
   std::string buffer;
-  encode_run_into(buffer, r, variant);
+  encode_run_into(buffer, r, variant, fingerprint);
   return buffer;
 }
+
+record_of_another_run::record_of_another_run(std::string expected_fingerprint, std::string found_fingerprint)
+    : std::runtime_error(fmt::format("it is the record of a run with fingerprint {}, not {}",
+                                     found_fingerprint.substr(0, shown_fingerprint),
+                                     expected_fingerprint.substr(0, shown_fingerprint))),
+      expected(std::move(expected_fingerprint)), found(std::move(found_fingerprint)) {}
 
 namespace {
 
@@ -489,7 +532,8 @@ std::string pack_record(std::string_view record) {
   return buffer;
 }
 
-run_result decode_run(std::string_view bytes, std::string_view variant, std::uint64_t seed) {
+run_result decode_run(std::string_view bytes, std::string_view variant, std::uint64_t seed,
+                      std::string_view fingerprint) {
   if (bytes.starts_with(packed_magic)) {
     const std::size_t header = packed_magic.size() + sizeof(std::uint64_t);
     if (bytes.size() < header) throw std::runtime_error("it ends early");
@@ -505,7 +549,7 @@ run_result decode_run(std::string_view bytes, std::string_view variant, std::uin
                    static_cast<uLong>(bytes.size() - header)) != Z_OK ||
         unpacked != size)
       throw std::runtime_error("its packed contents are damaged");
-    return decode_run(record, variant, seed);
+    return decode_run(record, variant, seed, fingerprint);
   }
   if (bytes.size() < sizeof(std::uint64_t)) throw std::runtime_error("it is too short to be a record");
   const std::string_view body = bytes.substr(0, bytes.size() - sizeof(std::uint64_t));
@@ -524,6 +568,8 @@ run_result decode_run(std::string_view bytes, std::string_view variant, std::uin
   if (recorded_variant != variant || r.seed != seed)
     throw std::runtime_error(
         fmt::format("it records variant {} seed {}, not variant {} seed {}", recorded_variant, r.seed, variant, seed));
+  if (std::string recorded_fingerprint = in.text(); recorded_fingerprint != fingerprint)
+    throw record_of_another_run(std::string(fingerprint), std::move(recorded_fingerprint));
   r.ok = in.flag();
   r.error = in.text();
   r.seconds = in.f64();
@@ -672,8 +718,9 @@ run_store run_store::create(const fs::path& dir, const manifest& m, std::string 
     remove_stale_temporaries(dir, m);
   });
   make_record_folders(dir, m);
-  write_sweep(dir, new_sweep(m, command, started_at));
-  return run_store(dir, std::move(command), std::move(started_at), {});
+  const json plugins = plugin_identities(m);
+  write_sweep(dir, new_sweep(m, plugins, command, started_at));
+  return run_store(dir, std::move(command), std::move(started_at), {}, shared_run_fingerprint(m, plugins));
 }
 
 run_store run_store::join(const fs::path& dir, const manifest& m, shard part, std::string command,
@@ -682,11 +729,12 @@ run_store run_store::join(const fs::path& dir, const manifest& m, shard part, st
   make_store_folder(dir, "shards");
   // The first shard to come names the sweep; every other one is checked against it. Nothing else
   // is written to sweep.json while shards run, so no shard's write can undo another's.
-  json sweep = new_sweep(m, command, started_at);
+  const json plugins = plugin_identities(m);
+  json sweep = new_sweep(m, plugins, command, started_at);
   sweep["shards"] = part.count;
   if (!create_file_atomically(sweep_file(dir), sweep.dump(2) + "\n")) {
     sweep = read_sweep(dir);
-    if (const std::string found = listed_differences(sweep, m); !found.empty())
+    if (const std::string found = listed_differences(sweep, m, plugins); !found.empty())
       throw user_error("shard.mismatch",
                        fmt::format("shard {}/{} refused: the sweep in {} was started with other values ({}); run "
                                    "every shard with the same manifest, --set and --seeds options, the same imrl "
@@ -713,7 +761,7 @@ run_store run_store::join(const fs::path& dir, const manifest& m, shard part, st
       record,
       json{{"shard", part.index}, {"count", part.count}, {"command", command}, {"started_at", starts}}.dump(2) + "\n");
   return run_store(dir, member_or(sweep, "command", "").get<std::string>(),
-                   member_or(sweep, "started_at", "").get<std::string>(), {});
+                   member_or(sweep, "started_at", "").get<std::string>(), {}, shared_run_fingerprint(m, plugins));
 }
 
 json run_store::recorded_sweep(const fs::path& dir) {
@@ -728,7 +776,8 @@ json run_store::recorded_sweep(const fs::path& dir) {
 
 run_store run_store::open(const fs::path& dir, const manifest& m) {
   json sweep = recorded_sweep(dir);
-  if (const std::string found = listed_differences(sweep, m); !found.empty())
+  const json plugins = plugin_identities(m);
+  if (const std::string found = listed_differences(sweep, m, plugins); !found.empty())
     throw user_error("run.resume_mismatch",
                      fmt::format("cannot read the runs of {}: they were run with other values than these ({}); "
                                  "the plugin files here must be those the runs used",
@@ -737,7 +786,8 @@ run_store run_store::open(const fs::path& dir, const manifest& m) {
   for (const json& at : member_or(sweep, "resumed_at", json::array()))
     if (at.is_string()) resumes.push_back(at.get<std::string>());
   run_store store(dir, member_or(sweep, "command", "").get<std::string>(),
-                  member_or(sweep, "started_at", "").get<std::string>(), std::move(resumes));
+                  member_or(sweep, "started_at", "").get<std::string>(), std::move(resumes),
+                  shared_run_fingerprint(m, plugins));
   store.shard_count_ = member_or(sweep, "shards", json(std::size_t{1})).get<std::size_t>();
   store.shards_ = read_shards(dir);
   return store;
@@ -751,7 +801,8 @@ run_store run_store::resume(const fs::path& dir, const manifest& m, std::string 
                                  "--resume to start the sweep there",
                                  dir.string(), run_store_folder));
   json sweep = read_sweep(dir);
-  if (const std::string found = listed_differences(sweep, m); !found.empty())
+  const json plugins = plugin_identities(m);
+  if (const std::string found = listed_differences(sweep, m, plugins); !found.empty())
     throw user_error("run.resume_mismatch",
                      fmt::format("cannot resume {}: its sweep was started with other values ({}); resume it with "
                                  "the manifest and --set/--seeds options it was started with, or start it over "
@@ -766,7 +817,8 @@ run_store run_store::resume(const fs::path& dir, const manifest& m, std::string 
   sweep["resumed_at"] = resumes;
   write_sweep(dir, sweep);
   return run_store(dir, member_or(sweep, "command", "").get<std::string>(),
-                   member_or(sweep, "started_at", "").get<std::string>(), std::move(resumes));
+                   member_or(sweep, "started_at", "").get<std::string>(), std::move(resumes),
+                   shared_run_fingerprint(m, plugins));
 }
 
 std::optional<std::size_t> run_store::saved_runs(const fs::path& dir) {
@@ -794,11 +846,18 @@ std::optional<run_result> run_store::load(const manifest& m, std::size_t variant
   if (!fs::exists(fs::symlink_status(file, ec))) return std::nullopt;
   const std::string& variant = m.variants[variant_index].variant;
   try {
-    run_result r = decode_run(read_store_file(file), variant, seed);
+    run_result r = decode_run(read_store_file(file), variant, seed, fingerprint(m, variant_index, seed));
     r.variant_index = variant_index;
     return r;
   } catch (const user_error&) {
     throw;
+  } catch (const record_of_another_run& e) {
+    throw user_error("run.foreign_record",
+                     fmt::format("the record of variant {} seed {} ({}) is not this sweep's: it was saved for a run "
+                                 "with fingerprint {}, and this sweep's variant {} seed {} has fingerprint {} (another "
+                                 "manifest, --set, or plugin files); delete it, and --resume runs that run again",
+                                 variant, seed, file.string(), e.found.substr(0, shown_fingerprint), variant, seed,
+                                 e.expected.substr(0, shown_fingerprint)));
   } catch (const std::runtime_error& e) {
     throw user_error("run.damaged_record",
                      fmt::format("the record of variant {} seed {} ({}) cannot be read back: {}; delete it, and "
@@ -814,7 +873,12 @@ void run_store::save(const manifest& m, const run_result& r) const {
   // its first record: both are records of the same run.
   static_cast<void>(
       create_file_atomically(record_path(m, r.variant_index, r.seed),
-                             pack_record_into(packed, encode_run_into(buffer, r, m.variants.at(r.variant_index).variant))));
+                             pack_record_into(packed, encode_run_into(buffer, r, m.variants.at(r.variant_index).variant,
+                                                                      fingerprint(m, r.variant_index, r.seed)))));
+}
+
+std::string run_store::fingerprint(const manifest& m, std::size_t variant_index, std::uint64_t seed) const {
+  return sha256_hex(json::array({shared_run_fingerprint_, m.variants.at(variant_index).variant, seed}).dump());
 }
 
 } // namespace imrl::runtime

@@ -53,7 +53,8 @@ public:
                                       std::string command, std::string started_at);
 
   /// The sweep.json of `dir`, as written. Throws user_error "run.not_resumable" when there is none
-  /// or it is damaged.
+  /// or it is damaged, and "run.edited_sweep" when its manifest or plugins are not those its
+  /// fingerprint was made of (changed by hand or another program); so do resume, join and open.
   [[nodiscard]] static nlohmann::json recorded_sweep(const std::filesystem::path& dir);
 
   /// Opens the store in `dir` to read its runs (gathering, status), changing nothing. Throws as
@@ -79,19 +80,27 @@ public:
 
   /// The saved result of run (variant `variant_index` of `m`, seed index `seed`), or nullopt when
   /// the store has none. Throws user_error "run.damaged_record", naming the file and what is wrong
-  /// with it, when the record cannot be read back whole.
+  /// with it, when the record cannot be read back whole, and "run.foreign_record", naming the run
+  /// and both fingerprints, when it is the record of another sweep's run (see fingerprint()).
   [[nodiscard]] std::optional<run_result> load(const manifest& m, std::size_t variant_index, std::uint64_t seed) const;
 
-  /// Saves `r` (a run of `m` that finished, ok or failed) atomically, unless the store holds a
-  /// record of that run already, which is kept. Safe to call from several threads and processes at
-  /// once. Throws user_error "io.write".
+  /// Saves `r` (a run of `m` that finished, ok or failed) atomically, with its fingerprint, unless
+  /// the store holds a record of that run already, which is kept. Safe to call from several
+  /// threads and processes at once. Throws user_error "io.write".
   void save(const manifest& m, const run_result& r) const;
+
+  /// The fingerprint of run (variant `variant_index` of `m`, seed index `seed`), which its record
+  /// carries: the SHA-256 (hex) of what determines the run, namely the resolved manifest (its
+  /// output folder and seed list aside), the root seed, every plugin's version and file hash, the
+  /// variant and the seed. load() refuses a record whose fingerprint is another
+  /// ("run.foreign_record"): a record of another sweep is not this sweep's run.
+  [[nodiscard]] std::string fingerprint(const manifest& m, std::size_t variant_index, std::uint64_t seed) const;
 
 private:
   run_store(std::filesystem::path dir, std::string command, std::string started_at,
-            std::vector<std::string> resumed_at)
+            std::vector<std::string> resumed_at, std::string shared_run_fingerprint)
       : dir_(std::move(dir)), command_(std::move(command)), started_at_(std::move(started_at)),
-        resumed_at_(std::move(resumed_at)) {}
+        resumed_at_(std::move(resumed_at)), shared_run_fingerprint_(std::move(shared_run_fingerprint)) {}
   [[nodiscard]] std::filesystem::path record_path(const manifest& m, std::size_t variant_index,
                                                   std::uint64_t seed) const;
 
@@ -99,6 +108,8 @@ private:
   std::string command_;
   std::string started_at_;
   std::vector<std::string> resumed_at_;
+  /// The digest of what every run's fingerprint shares (the manifest, root seed and plugins).
+  std::string shared_run_fingerprint_;
   std::size_t shard_count_ = 1;
   nlohmann::json shards_ = nlohmann::json::array();
 };
