@@ -12,6 +12,7 @@
 #include <csignal>
 #include <cstdio>
 #include <cstdlib>
+#include <sys/wait.h>
 
 namespace imrl::host {
 
@@ -140,11 +141,14 @@ int draw_figures(const fs::path& run_dir, started_script* ahead) {
     return exit_user_error;
   }
   const std::string command = figure_command(run_dir);
-  if ((ahead != nullptr ? ahead->begin_and_wait() : std::system(command.c_str())) != 0) {
-    fmt::print(stderr, "imrl plot: drawing the figures failed ({}); is python3-matplotlib installed?\n", command);
-    return exit_failed;
-  }
-  return exit_ok;
+  const int status = ahead != nullptr ? ahead->begin_and_wait() : std::system(command.c_str());
+  if (status == 0) return exit_ok;
+  // As the comparison script does, the figure script exits with the host's status for bad input
+  // after saying in one line which figure it could not write and why; anything else is the
+  // interpreter's or its libraries' failure.
+  if (WIFEXITED(status) && WEXITSTATUS(status) == exit_user_error) return exit_user_error;
+  fmt::print(stderr, "imrl plot: drawing the figures failed ({}); is python3-matplotlib installed?\n", command);
+  return exit_failed;
 }
 
 int write_results(const runtime::manifest& m, const std::vector<runtime::run_result>& results,

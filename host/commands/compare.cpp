@@ -30,7 +30,8 @@ int compare_variants(const fs::path& run_dir, const std::string& baseline, start
   const int status = ahead != nullptr ? ahead->begin_and_wait() : std::system(command.c_str());
   if (status == 0) return exit_ok;
   // The script exits with the host's status for bad input after saying in one line what is wrong
-  // with the run directory; anything else is the interpreter's or its libraries' failure.
+  // with the run directory, or which file it cannot write and why; anything else is the
+  // interpreter's or its libraries' failure.
   if (WIFEXITED(status) && WEXITSTATUS(status) == exit_user_error) return exit_user_error;
   fmt::print(stderr,
              "imrl compare: comparing the variants failed ({}); are python3-numpy and python3-matplotlib "

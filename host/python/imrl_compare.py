@@ -53,7 +53,6 @@ import json
 import multiprocessing
 import os
 import sys
-import tempfile
 import zlib
 
 import numpy as np
@@ -576,19 +575,8 @@ def json_report(context, groups, results):
 
 
 def write_text(path, text):
-    """Writes `text` to `path` through a temporary file in the same folder renamed over it, and
-    prints the path."""
-    folder = os.path.dirname(path)
-    handle, temporary = tempfile.mkstemp(dir=folder, prefix=f".{os.path.basename(path)}.",
-                                         suffix=".tmp")
-    try:
-        with os.fdopen(handle, "w", encoding="utf-8") as stream:
-            os.fchmod(stream.fileno(), 0o666 & ~run_files.FILE_MODE_MASK)
-            stream.write(text)
-        os.replace(temporary, path)
-    except BaseException:
-        os.unlink(temporary)
-        raise
+    """Writes `text` to `path` atomically (run_files.write_atomically), and prints the path."""
+    run_files.write_atomically(path, lambda stream: stream.write(text), binary=False)
     print(path)
 
 
@@ -715,7 +703,7 @@ def compare_run(run_dir, baseline, resamples, bootstrap_seed):
     import imrl_plot as plot
     plt = plot.plt
     figures = os.path.join(run_dir, "figures")
-    os.makedirs(figures, exist_ok=True)
+    run_files.make_output_folder(figures)
     plt.rcParams["svg.hashsalt"] = "imrl"  # stable element ids, so reruns give identical SVGs
     plt.rcParams["svg.fonttype"] = "none"  # text stays text: searchable and editable
     # Each group is estimated where its figure is drawn: the bootstrap is a third of the script's
@@ -773,6 +761,9 @@ def main(argv=None):
     except run_files.input_error as error:
         print(f"{PROGRAM}: {error}", file=sys.stderr)
         return INPUT_ERROR_STATUS
+    except run_files.output_error as error:
+        print(f"{PROGRAM}: {error}", file=sys.stderr)
+        return run_files.OUTPUT_ERROR_STATUS
     finally:
         if args.start_on_stdin:
             import imrl_plot as plot

@@ -17,7 +17,8 @@ With one variant the files are named as above; with several, each name ends in "
 Figure 2 draws one run, the variant's first seed in the manifest's order, and the median over
 seeds; Figure 3 counts an evaluation that missed an event as the whole horizon.
 Every file is written atomically and its path printed on a line of its own. A missing input file
-ends the program with status 1 and a one-line message naming it; a CSV without rows still gives
+ends the program with status 1 and a one-line message naming it, a figure that cannot be written
+with status 2 and one naming the figure and the system's reason; a CSV without rows still gives
 figures, which say "no data". With --start-on-stdin the script loads its libraries, then waits for
 a line on standard input before it reads anything ("imrl run" starts it so while the runs run, and
 ends it quietly by closing its input when they fail).
@@ -34,7 +35,6 @@ import multiprocessing
 import os
 import signal
 import sys
-import tempfile
 
 import matplotlib
 
@@ -49,11 +49,12 @@ from matplotlib.ticker import FixedLocator, MaxNLocator, StrMethodFormatter  # n
 
 # The readers, beside this script.
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from imrl_results import (EVALUATION_COLUMNS, FILE_MODE_MASK, INTRINSIC_BINS_FILE,  # noqa: E402
+from imrl_results import (EVALUATION_COLUMNS, INTRINSIC_BINS_FILE,  # noqa: E402
                           INTRINSIC_COLUMNS, INTRINSIC_FILES, event_label, file_safe,
-                          input_error, manifest_seeds, manifest_variants, ordered_unique,
-                          positive_number, read_frame, read_manifest, read_table,
-                          variant_settings)
+                          OUTPUT_ERROR_STATUS, input_error, make_output_folder,
+                          manifest_seeds, manifest_variants, ordered_unique,
+                          output_error, positive_number, read_frame, read_manifest,
+                          read_table, variant_settings, write_atomically)
 
 PROGRAM = "imrl_plot"
 DEFAULT_HORIZON = 150  # the paper's evaluation episodes (Stout et al. 2005, Figure 3)
@@ -84,16 +85,8 @@ def write_figure(fig, folder, stem):
     for extension, options in (("png", {"dpi": PNG_DPI}),
                                ("svg", {"dpi": PNG_DPI, "metadata": {"Date": None}})):
         target = os.path.join(folder, f"{stem}.{extension}")
-        handle, temporary = tempfile.mkstemp(dir=folder, prefix=f".{stem}.", suffix=".tmp")
-        try:
-            with os.fdopen(handle, "wb") as stream:
-                # mkstemp makes the file private; the figures get the permissions of any new file.
-                os.fchmod(stream.fileno(), 0o666 & ~FILE_MODE_MASK)
-                fig.savefig(stream, format=extension, **options)
-            os.replace(temporary, target)
-        except BaseException:
-            os.unlink(temporary)
-            raise
+        write_atomically(target, lambda stream: fig.savefig(stream, format=extension, **options),
+                         binary=True)
         print(target)
         # The layout the PNG's drawing found serves the SVG too: laying a figure out is about a
         # quarter of drawing it.
@@ -562,7 +555,10 @@ class drawing_partner:
                 try:
                     self.connection.send((index, run_figure_job(jobs[index]), None))
                 except BaseException as error:  # said by the leader, which stops
-                    self.connection.send((index, None, f"{type(error).__name__}: {error}"))
+                    # A file that cannot be written goes back as itself, for the leader to name
+                    # it as its own failures are named.
+                    self.connection.send((index, None, error if isinstance(error, output_error)
+                                          else f"{type(error).__name__}: {error}"))
                     break
             self.connection.close()
             os._exit(0)  # the rest (printing, reports) is the leader's
@@ -575,6 +571,8 @@ class drawing_partner:
                     index, outcome, failure = self.connection.recv()
                 except EOFError:
                     raise RuntimeError("the second drawing process ended before its figures") from None
+                if isinstance(failure, output_error):
+                    raise failure
                 if failure is not None:
                     raise RuntimeError(f"a drawing process failed: {failure}")
                 done[index] = outcome
@@ -664,7 +662,7 @@ def plot_run(run_dir, out_dir, bin_width):
         intrinsic = read_intrinsic(run_dir)
     context["intrinsic"] = intrinsic
 
-    os.makedirs(out_dir, exist_ok=True)
+    make_output_folder(out_dir)
     plt.rcParams["svg.hashsalt"] = "imrl"  # stable element ids, so reruns give identical SVGs
     plt.rcParams["svg.fonttype"] = "none"  # text stays text: searchable and editable
     jobs = []
@@ -759,6 +757,9 @@ def main(argv=None):
     except input_error as error:
         print(f"{PROGRAM}: {error}", file=sys.stderr)
         return 1
+    except output_error as error:
+        print(f"{PROGRAM}: {error}", file=sys.stderr)
+        return OUTPUT_ERROR_STATUS
     finally:
         end_partner()
     return 0

@@ -1,6 +1,7 @@
 """Reading an imrl run directory, for the figure and comparison scripts: the resolved manifest,
 the CSV files (with the csv module, or with pandas for the large ones) and the host's order of
-variants and seeds. It imports neither matplotlib nor pandas (pandas only when read_frame is
+variants and seeds; and writing the scripts' files atomically, a failure named by its file. It
+imports neither matplotlib nor pandas (pandas only when read_frame is
 called), so a script can read while another process loads them.
 """
 
@@ -9,6 +10,7 @@ import gzip
 import json
 import os
 import re
+import tempfile
 
 EVALUATION_COLUMNS = ("variant", "seed", "step", "event", "steps", "achieved")
 INTRINSIC_COLUMNS = ("variant", "seed", "step", "event", "reward")
@@ -27,6 +29,51 @@ FILE_MODE_MASK = current_umask()
 
 class input_error(Exception):
     """A problem with the run directory, said in one line."""
+
+
+class output_error(Exception):
+    """A figure or result file that cannot be written, said in one line: which file, and the
+    system's reason."""
+
+
+# The host's status for bad input, its writes' failures among them: the script has said in one
+# line what failed, so the host adds no guess of its own (such as a missing library).
+OUTPUT_ERROR_STATUS = 2
+
+
+def make_output_folder(folder):
+    """Makes `folder` (and its parents) unless it is there; output_error when that fails."""
+    try:
+        os.makedirs(folder, exist_ok=True)
+    except FileExistsError:
+        raise output_error(f"cannot write into {folder}: it is not a folder") from None
+    except OSError as error:
+        raise output_error(f"cannot make the folder {folder}: {error.strerror}") from None
+
+
+def write_atomically(path, write, binary):
+    """Writes `path` through a temporary file in the same folder, renamed over it: write(stream)
+    fills it. A file that cannot be written (a folder that does not take new files, a full disk)
+    is output_error naming `path`, not the temporary, with the system's reason."""
+    folder = os.path.dirname(path)
+    try:
+        handle, temporary = tempfile.mkstemp(dir=folder, prefix=f".{os.path.basename(path)}.",
+                                             suffix=".tmp")
+    except OSError as error:
+        raise output_error(f"cannot write {path}: {error.strerror}") from None
+    try:
+        with (os.fdopen(handle, "wb") if binary else
+              os.fdopen(handle, "w", encoding="utf-8")) as stream:
+            # mkstemp makes the file private; the results get the permissions of any new file.
+            os.fchmod(stream.fileno(), 0o666 & ~FILE_MODE_MASK)
+            write(stream)
+        os.replace(temporary, path)
+    except OSError as error:
+        os.unlink(temporary)
+        raise output_error(f"cannot write {path}: {error.strerror}") from None
+    except BaseException:
+        os.unlink(temporary)
+        raise
 
 
 def merge_patch(target, patch):

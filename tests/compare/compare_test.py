@@ -8,6 +8,7 @@ import csv
 import importlib.util
 import json
 import os
+import re
 import shutil
 import subprocess
 import sys
@@ -589,6 +590,31 @@ class errors_test(unittest.TestCase):
         self.assert_fails_with(["--baseline names 'nope'", "variants: base, better, worse"],
                                "--baseline", "nope")
         self.assert_fails_with(["names 'broken'"], "--baseline", "broken")
+
+    def test_a_file_in_the_figures_place_is_named(self):
+        figures = os.path.join(self.run_dir, "figures")
+        with open(figures, "w", encoding="utf-8"):
+            pass
+        result = run_compare(self.run_dir)
+        self.assertEqual((result.returncode, result.stdout), (2, ""), result.stderr)
+        self.assertEqual(result.stderr,
+                         f"imrl_compare: cannot write into {figures}: it is not a folder\n")
+
+    def test_a_figures_folder_that_takes_no_file_names_the_figure_and_the_reason(self):
+        # The tests run as root, whom neither a mode nor a read-only folder stops; the immutable
+        # attribute (chattr +i) does, where the file system has it.
+        figures = os.path.join(self.run_dir, "figures")
+        os.mkdir(figures)
+        if subprocess.run(["chattr", "+i", figures], capture_output=True, check=False).returncode:
+            self.skipTest(f"chattr +i is not available on {figures}")
+        try:
+            result = run_compare(self.run_dir)
+        finally:
+            subprocess.run(["chattr", "-i", figures], check=False)
+        self.assertEqual((result.returncode, result.stdout), (2, ""), result.stderr)
+        self.assertRegex(result.stderr, f"^imrl_compare: cannot write {re.escape(figures)}"
+                         "/compare-[a-z-]+\\.png: Operation not permitted\n$")
+        self.assertFalse(os.path.exists(os.path.join(self.run_dir, "comparison.md")))
 
     def test_acquisitions_that_do_not_match_the_seeds_are_refused(self):
         path = os.path.join(self.run_dir, "summary.json")

@@ -7,7 +7,7 @@ if(NOT IMRL_SYSTEM_PYTHON)
                   "and python3-numpy)")
 endif()
 
-foreach(group IN ITEMS figures errors internals start_on_stdin host_data)
+foreach(group IN ITEMS figures errors output_errors internals start_on_stdin host_data)
   add_test(NAME plot.${group}
            COMMAND ${IMRL_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/plot_test.py
                    ${PROJECT_SOURCE_DIR}/host/python/imrl_plot.py ${group}_test)

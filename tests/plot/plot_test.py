@@ -10,6 +10,7 @@ import importlib.util
 import io
 import json
 import os
+import re
 import subprocess
 import sys
 import tempfile
@@ -250,6 +251,54 @@ class errors_test(one_run_case):
         write_csv(path, ("variant", "seed", "step", "event", "steps", "achieved"),
                   [("base", 0, 250, "bell", 12, 1), ("base", 0, 500, "bell", "twelve", 1)])
         self.assert_fails_with([f"{path}:3:", "steps is 'twelve'"])
+
+
+class output_errors_test(one_run_case):
+    """A figure that cannot be written is named, with the system's reason, and the script exits
+    with the host's status for bad input (2), so that the host does not guess at a missing library."""
+
+    def setUp(self):
+        super().setUp()
+        self.immutable = []
+
+    def tearDown(self):
+        # The temporary folder can be removed only once its folders take changes again.
+        for folder in self.immutable:
+            subprocess.run(["chattr", "-i", folder], check=False)
+        super().tearDown()
+
+    def make_immutable(self, folder):
+        """Makes `folder` take no new file, for root too: the tests run as root, whom neither a
+        mode nor a read-only folder stops, while the immutable attribute (chattr +i) does. Skips
+        the test where the file system has no such attribute (tmpfs, overlayfs)."""
+        os.makedirs(folder, exist_ok=True)
+        if subprocess.run(["chattr", "+i", folder], capture_output=True, check=False).returncode:
+            self.skipTest(f"chattr +i is not available on {folder}")
+        self.immutable.append(folder)
+
+    def assert_fails_with(self, pattern):
+        result = run_plot(self.run_dir)
+        self.assertEqual(result.returncode, 2, result.stderr)
+        self.assertEqual(result.stdout, "")
+        self.assertRegex(result.stderr, f"^imrl_plot: {pattern}\n$")
+
+    def test_a_figures_folder_that_takes_no_file_names_the_figure_and_the_reason(self):
+        figures = os.path.join(self.run_dir, "figures")
+        self.make_immutable(figures)
+        self.assert_fails_with(f"cannot write {re.escape(figures)}/fig[0-9]-[a-z0-9-]+\\.png: "
+                               "Operation not permitted")
+        self.assertEqual(os.listdir(figures), [])
+
+    def test_a_file_in_the_figures_place_is_named(self):
+        figures = os.path.join(self.run_dir, "figures")
+        with open(figures, "w", encoding="utf-8"):
+            pass
+        self.assert_fails_with(f"cannot write into {re.escape(figures)}: it is not a folder")
+
+    def test_a_run_directory_that_takes_no_folder_names_the_figures_folder(self):
+        self.make_immutable(self.run_dir)
+        figures = os.path.join(self.run_dir, "figures")
+        self.assert_fails_with(f"cannot make the folder {re.escape(figures)}: Operation not permitted")
 
 
 class start_on_stdin_test(one_run_case):

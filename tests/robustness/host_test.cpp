@@ -13,6 +13,7 @@
 #include <chrono>
 #include <csignal>
 #include <cstdio>
+#include <cstdlib>
 #include <fstream>
 #include <functional>
 #include <map>
@@ -451,6 +452,26 @@ TEST_F(Host, StatusListsARecordThatIsAFolderAmongTheRuns) {
         fs::create_directory(record);
       },
       "it is a folder, not a file");
+}
+
+// imrl plot on a figures folder that takes no new file says which figure could not be written and
+// why, where it guessed at a missing matplotlib. The tests run as root, whom neither a mode nor a
+// read-only folder stops; the immutable attribute (chattr +i) does.
+TEST_F(Host, PlotIntoAFolderThatTakesNoFileNamesTheFigureAndTheReason) {
+  const fs::path m = manifest("small", nlohmann::json::object(), nlohmann::json::object(), 500, 1);
+  const fs::path dir = root_ / "run";
+  ASSERT_EQ(host("run '" + m.string() + "' --no-plot --out '" + dir.string() + "'").status, 0);
+  const fs::path figures = dir / "figures";
+  fs::create_directory(figures);
+  if (std::system(("chattr +i '" + figures.string() + "' 2>/dev/null").c_str()) != 0)
+    GTEST_SKIP() << "chattr +i is not available on " << figures.string();
+  const command_result r = host("plot '" + dir.string() + "'");
+  // The folder takes changes again before anything can fail, so that it can be removed.
+  ASSERT_EQ(std::system(("chattr -i '" + figures.string() + "'").c_str()), 0);
+  EXPECT_EQ(r.status, 2) << r.output;
+  EXPECT_EQ(r.output.rfind("imrl_plot: cannot write " + (figures / "fig").string(), 0), 0) << r.output;
+  EXPECT_NE(r.output.find(".png: Operation not permitted\n"), std::string::npos) << r.output;
+  EXPECT_EQ(r.output.find("matplotlib"), std::string::npos) << r.output;
 }
 
 TEST_F(Host, AnUnfinishedSweepIsNeitherOverwrittenNorMistakenForAFinishedOne) {
