@@ -306,8 +306,6 @@ TEST_F(Host, WithoutIsolationACrashEndsTheHostButLosesNoFinishedRun) {
             "segfault,1,failed,[imrl.run.crashed] the run's process was killed by signal 11 (Segmentation fault)\n");
 }
 
-TEST_F(Host, AKilledSweepResumesToTheFilesOfAnUninterruptedOne) {
-  expect_resume_matches_an_uninterrupted_run(SIGKILL, "");
 TEST_F(Host, APluginThatCallsExitEndsTheHostWithAnErrorNamingItAndTheCall) {
   const fs::path m = manifest("exits", nlohmann::json::object(),
                               {{"exits", {{"environment", {{"params", {{"mode", "exit_zero"}, {"at", 700}}}}}}}}, 2000, 1);
@@ -337,6 +335,8 @@ TEST_F(Host, AnIsolatedRunWhosePluginCallsExitFailsAlone) {
             "exits,0,failed,[imrl.run.crashed] the run's process exited with status 3 before it reported a result\n");
 }
 
+TEST_F(Host, AKilledSweepResumesToTheFilesOfAnUninterruptedOne) {
+  expect_resume_matches_an_uninterrupted_run(SIGKILL, "");
 }
 
 TEST_F(Host, AKilledIsolatedSweepLeavesNoRunBehindAndResumesToTheSameFiles) {

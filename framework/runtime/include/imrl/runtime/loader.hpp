@@ -141,13 +141,13 @@ inline constexpr int plugin_ended_process_status = 3;
 /// marks the call as under way while it runs. Costs two thread-local stores on the normal path.
 template <class F>
 decltype(auto) guarded(std::string_view plugin_id, const char* call, std::int64_t step, F&& f) {
+  const plugin_call here{plugin_id, call, step};
+  const plugin_call_mark mark(here);
   try {
     return f();
   } catch (const plugin_error&) {
     throw;
   } catch (const std::exception& e) {
-  const plugin_call here{plugin_id, call, step};
-  const plugin_call_mark mark(here);
     throw plugin_error(std::string(plugin_id), call, e.what(), step);
   } catch (...) {
     throw plugin_error(std::string(plugin_id), call, "an exception that is not a std::exception", step);
