@@ -11,6 +11,7 @@
 #include <limits>
 #include <string_view>
 #include <system_error>
+#include <vector>
 
 namespace imrl::runtime {
 
@@ -56,6 +57,8 @@ constexpr unsigned char host_data = std::endian::native == std::endian::little ?
 
 using elf_header = std::conditional_t<host_is_64_bit, Elf64_Ehdr, Elf32_Ehdr>;
 using program_header = std::conditional_t<host_is_64_bit, Elf64_Phdr, Elf32_Phdr>;
+using section_header = std::conditional_t<host_is_64_bit, Elf64_Shdr, Elf32_Shdr>;
+using dynamic_symbol = std::conditional_t<host_is_64_bit, Elf64_Sym, Elf32_Sym>;
 
 /// Reads `size` bytes at `offset`; false when the file is shorter.
 bool read_at(std::ifstream& in, std::uint64_t offset, void* out, std::size_t size) {
@@ -125,6 +128,40 @@ std::optional<elf_problem> check_elf_file(const std::filesystem::path& file) {
     needed = std::max(needed, end_of(segment.p_offset, 1, segment.p_filesz));
   }
   if (needed > size) return truncated(size, needed);
+  return std::nullopt;
+}
+
+std::optional<bool> elf_defines_dynamic_symbol(const std::filesystem::path& file, std::string_view name) {
+  std::error_code ec;
+  const std::uint64_t size = std::filesystem::file_size(file, ec);
+  if (ec) return std::nullopt;
+  std::ifstream in(file, std::ios::binary);
+  elf_header header{};
+  if (!in || !read_at(in, 0, &header, sizeof header) || std::memcmp(header.e_ident, ELFMAG, SELFMAG) != 0 ||
+      header.e_ident[EI_CLASS] != (host_is_64_bit ? ELFCLASS64 : ELFCLASS32) || header.e_ident[EI_DATA] != host_data)
+    return std::nullopt;
+  if (header.e_shoff == 0 || header.e_shentsize != sizeof(section_header) ||
+      end_of(header.e_shoff, header.e_shnum, sizeof(section_header)) > size)
+    return std::nullopt;
+  for (std::uint16_t i = 0; i < header.e_shnum; ++i) {
+    section_header symbols{};
+    if (!read_at(in, header.e_shoff + std::uint64_t{i} * sizeof symbols, &symbols, sizeof symbols)) return std::nullopt;
+    if (symbols.sh_type != SHT_DYNSYM) continue;
+    section_header strings{};
+    if (symbols.sh_link >= header.e_shnum || symbols.sh_entsize != sizeof(dynamic_symbol) ||
+        !read_at(in, header.e_shoff + std::uint64_t{symbols.sh_link} * sizeof strings, &strings, sizeof strings) ||
+        end_of(symbols.sh_offset, 1, symbols.sh_size) > size || end_of(strings.sh_offset, 1, strings.sh_size) > size)
+      return std::nullopt;
+    std::string names(strings.sh_size, '\0');
+    if (!read_at(in, strings.sh_offset, names.data(), names.size())) return std::nullopt;
+    std::vector<dynamic_symbol> table(symbols.sh_size / sizeof(dynamic_symbol));
+    if (!read_at(in, symbols.sh_offset, table.data(), table.size() * sizeof(dynamic_symbol))) return std::nullopt;
+    // An undefined entry is a symbol the library uses, not one it exports.
+    return std::any_of(table.begin(), table.end(), [&](const dynamic_symbol& symbol) {
+      return symbol.st_shndx != SHN_UNDEF && symbol.st_name < names.size() &&
+             std::string_view(names.c_str() + symbol.st_name) == name;
+    });
+  }
   return std::nullopt;
 }
 

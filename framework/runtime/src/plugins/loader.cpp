@@ -146,6 +146,11 @@ std::shared_ptr<T> holding_plugin(std::unique_ptr<T> object, std::shared_ptr<con
   });
 }
 
+load_error no_entry(const std::string& where) {
+  return load_error("loader.no_entry", fmt::format("library '{}' exports no {} symbol: it was not built with IMRL_PLUGIN",
+                                                   where, plugin_entry_symbol));
+}
+
 } // namespace
 
 bool valid_plugin_id(std::string_view id) {
@@ -243,10 +248,16 @@ std::optional<std::string> descriptor_problem(const plugin_descriptor& d) {
   return std::nullopt;
 }
 
-std::shared_ptr<const loaded_plugin> loaded_plugin::load(const std::filesystem::path& path) {
+void loaded_plugin::inspect(const std::filesystem::path& path) {
   const std::string where = path.string();
   if (auto problem = check_elf_file(path))
     throw load_error(problem->id, fmt::format("cannot load '{}' as a shared library: {}", where, problem->reason));
+  if (elf_defines_dynamic_symbol(path, plugin_entry_symbol) == false) throw no_entry(where);
+}
+
+std::shared_ptr<const loaded_plugin> loaded_plugin::load(const std::filesystem::path& path) {
+  const std::string where = path.string();
+  inspect(path);
   auto library = std::make_shared<boost::dll::shared_library>();
   boost::dll::fs::error_code ec;
   // Bind every symbol now, so a library that cannot work fails here rather than mid-run.
@@ -256,9 +267,7 @@ std::shared_ptr<const loaded_plugin> loaded_plugin::load(const std::filesystem::
     if (auto missing = missing_dependency(reason)) throw load_error("loader.missing_dependency", fmt::format("cannot load '{}': {}", where, *missing));
     throw load_error("loader.not_a_library", fmt::format("cannot load '{}' as a shared library: {}", where, reason));
   }
-  if (!library->has(plugin_entry_symbol))
-    throw load_error("loader.no_entry", fmt::format("library '{}' exports no {} symbol: it was not built with IMRL_PLUGIN",
-                                                    where, plugin_entry_symbol));
+  if (!library->has(plugin_entry_symbol)) throw no_entry(where); // a library whose file could not tell
   auto& entry = library->get_alias<const plugin_descriptor*()>(plugin_entry_symbol);
   const plugin_descriptor* d = nullptr;
   try {

@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <optional>
 #include <string>
+#include <string_view>
 
 namespace imrl::runtime {
 
@@ -20,5 +21,12 @@ struct elf_problem {
   std::string reason;
 };
 [[nodiscard]] std::optional<elf_problem> check_elf_file(const std::filesystem::path& file);
+
+/// Whether `file`'s dynamic symbol table (.dynsym) defines `name`, read from the file without
+/// mapping it, so that none of the library's code runs: a library in the search path that is not
+/// a plugin (a system library on a manifest's plugin_path) is told apart without loading it.
+/// nullopt when the file cannot tell: no ELF magic, no section headers, no .dynsym, or a table
+/// that does not fit the file (check_elf_file reports what is damaged).
+[[nodiscard]] std::optional<bool> elf_defines_dynamic_symbol(const std::filesystem::path& file, std::string_view name);
 
 } // namespace imrl::runtime

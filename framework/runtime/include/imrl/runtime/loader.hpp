@@ -43,6 +43,11 @@ public:
   /// so a truncated file is refused instead of crashing the process.
   static std::shared_ptr<const loaded_plugin> load(const std::filesystem::path& path);
 
+  /// What load checks from the file alone, before any of the library's code runs: its ELF headers
+  /// and that its dynamic symbols define the entry ("loader.no_entry" when they do not, so that a
+  /// library that is not a plugin is never mapped). Throws load_error as load does.
+  static void inspect(const std::filesystem::path& path);
+
   /// Wraps a descriptor linked into this binary; checked exactly as a loaded one.
   static std::shared_ptr<const loaded_plugin> from_descriptor(const plugin_descriptor& d,
                                                               std::filesystem::path origin = {});
