@@ -1,6 +1,8 @@
 """imrl/python-v1: signals written in Python inside the host."""
 
 import json
+import os
+import pathlib
 import subprocess
 
 import pytest
@@ -87,6 +89,50 @@ def test_a_class_that_cannot_be_loaded_is_refused_with_the_reason(in_tmp):
     reason = run.runs["reason"][0]
     assert run.runs["status"][0] == "failed"
     assert "has no class 'NoSuchClass'" in reason and "RaisesAt" in reason
+
+
+def load_failure(module):
+    """The reason the run of a signal from `module` failed with: the module is read when the run
+    starts. A host that waits (on a FIFO) is ended by the timeout, failing the test."""
+    path = pathlib.Path("m.json")
+    path.write_text(json.dumps(manifest("module", [python_signal("Signal", module=str(module))], steps=100, seeds=1)))
+    done = subprocess.run([_locations.HOST, "run", str(path), "--no-plot", "--out", "run"], capture_output=True,
+                          text=True, timeout=60)
+    assert done.returncode == 1, done.stdout + done.stderr
+    reason = imrl.open("run").runs["reason"][0]
+    factory = (f"[imrl.plugin.exception] plugin imrl/python-v1 threw from create(): imrl/python-v1: Signal from "
+               f"{module}: ")
+    assert reason.startswith(factory), reason
+    return reason.removeprefix(factory)
+
+
+def test_a_module_that_is_a_fifo_is_refused_without_waiting_for_a_writer(in_tmp):
+    os.mkfifo(in_tmp / "signal.py")
+    assert load_failure(in_tmp / "signal.py") == f"{in_tmp / 'signal.py'} is a FIFO, not a Python file"
+
+
+def test_a_module_that_is_a_folder_is_refused(in_tmp):
+    (in_tmp / "signal.py").mkdir()
+    assert load_failure(in_tmp / "signal.py") == f"{in_tmp / 'signal.py'} is a folder, not a Python file"
+
+
+def test_a_module_that_is_a_binary_file_is_refused(in_tmp):
+    (in_tmp / "signal.py").write_bytes(b"\x7fELF\x02\x01\x01\x00" + bytes(range(256)))
+    assert load_failure(in_tmp / "signal.py") == (f"{in_tmp / 'signal.py'} is not a Python file: it holds a null "
+                                                  "byte (at byte 7), as a binary file does")
+
+
+def test_a_module_that_is_not_text_is_refused(in_tmp):
+    (in_tmp / "signal.py").write_bytes(b"\x92\xff class Signal:\n")
+    assert load_failure(in_tmp / "signal.py") == (f"{in_tmp / 'signal.py'} is not a Python file: it is not text in "
+                                                  "its encoding ('utf-8' codec can't decode byte 0x92 in position "
+                                                  "0: invalid start byte)")
+
+
+def test_a_module_with_a_syntax_error_is_refused_naming_the_line(in_tmp):
+    (in_tmp / "signal.py").write_text("class Signal:\n    def reward(self t):\n        return 0.0\n")
+    assert load_failure(in_tmp / "signal.py") == (f"{in_tmp / 'signal.py'} is not valid Python: line 2, column 21: "
+                                                  "invalid syntax")
 
 
 def check(*args):

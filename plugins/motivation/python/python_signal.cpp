@@ -75,17 +75,54 @@ constexpr param_spec schema[] = {
 
 // Loads the user's class and formats Python errors; run once per process, in a module of its own.
 constexpr const char* helper_source = R"PY(
-import importlib, importlib.util, os, sys, traceback, types
+import importlib, importlib.util, os, stat, sys, traceback, types
 
 _files = {}
+
+class ModuleError(Exception):
+    """A module file that is not a Python file, said in one line naming it: where it was found
+    to be so is no help to the user."""
+
+def check_source(path):
+    """Raises ModuleError unless `path` is a regular file of Python source that compiles. The
+    file's type comes first: opening a FIFO would wait for a writer forever."""
+    try:
+        mode = os.stat(path).st_mode
+    except FileNotFoundError:
+        raise ModuleError(f"there is no file {path}") from None
+    except OSError as error:
+        raise ModuleError(f"cannot read {path}: {error.strerror}") from None
+    if stat.S_ISDIR(mode):
+        raise ModuleError(f"{path} is a folder, not a Python file")
+    if stat.S_ISFIFO(mode):
+        raise ModuleError(f"{path} is a FIFO, not a Python file")
+    if not stat.S_ISREG(mode):
+        raise ModuleError(f"{path} is not a regular file (a device or a socket), not a Python file")
+    try:
+        with open(path, "rb") as stream:
+            source = stream.read()
+    except OSError as error:
+        raise ModuleError(f"cannot read {path}: {error.strerror}") from None
+    null = source.find(b"\0")
+    if null >= 0:
+        raise ModuleError(f"{path} is not a Python file: it holds a null byte (at byte {null}), as a binary "
+                          "file does")
+    try:
+        compile(source, path, "exec", dont_inherit=True)
+    except SyntaxError as error:
+        # Bytes that do not decode are a SyntaxError too, at no place worth naming.
+        if error.msg.startswith("(unicode error) "):
+            raise ModuleError(f"{path} is not a Python file: it is not text in its encoding "
+                              f"({error.msg.removeprefix('(unicode error) ')})") from None
+        where = f"line {error.lineno}" + (f", column {error.offset}" if error.offset else "")
+        raise ModuleError(f"{path} is not valid Python: {where}: {error.msg}") from None
 
 def load_class(module, name):
     if module.endswith(".py") or os.sep in module:
         path = os.path.abspath(module)
         loaded = _files.get(path)
         if loaded is None:
-            if not os.path.isfile(path):
-                raise FileNotFoundError(f"there is no file {path}")
+            check_source(path)
             folder = os.path.dirname(path)
             if folder not in sys.path:
                 sys.path.insert(0, folder)
@@ -112,6 +149,8 @@ def make_spec(state_count, action_count, action_names, events, features, sparse_
         sparse_features=sparse_features)
 
 def describe(kind, value, tb):
+    if isinstance(value, ModuleError):
+        return str(value)
     message = "".join(traceback.format_exception_only(kind, value)).strip().replace("\n", " ")
     frames = traceback.extract_tb(tb)
     if not frames:
