@@ -5,6 +5,7 @@
 #include <imrl/runtime/results.hpp>
 #include <imrl/runtime/run_store.hpp>
 #include <imrl/runtime/runner.hpp>
+#include <imrl/runtime/sweep_marks.hpp>
 #include <imrl/version.hpp>
 
 #include <fmt/format.h>
@@ -230,6 +231,11 @@ int run(const run_options& o, const std::string& command_line) {
   suggest_isolate_for_python_signals(m, o);
   const std::string now = runtime::utc_timestamp();
   const runtime::run_store store = open_store(m, o, part, command_line, now);
+  if (o.resume) {
+    for (const std::string& earlier : runtime::interrupted_sweeps(m.output)) fmt::print(stderr, "imrl: {}\n", earlier);
+    runtime::forget_interrupted_sweeps(m.output);
+  }
+  const runtime::sweep_running_mark running(m.output);
 
   std::size_t total_runs = 0;
   std::int64_t steps_to_do = 0;
@@ -286,6 +292,7 @@ int run(const run_options& o, const std::string& command_line) {
                unfinished, resume_command(o, m.output));
     return 128 + (stop_signal != 0 ? static_cast<int>(stop_signal) : SIGINT);
   }
+  running.finished();
   if (!part.whole()) return shard_done(m, results, part);
   return write_results(
       m, results,

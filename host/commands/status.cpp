@@ -2,6 +2,7 @@
 #include "host.hpp"
 
 #include <imrl/runtime/cluster.hpp>
+#include <imrl/runtime/sweep_marks.hpp>
 
 #include <fmt/format.h>
 
@@ -24,8 +25,11 @@ int status(const status_options& o) {
   const runtime::run_store store = runtime::run_store::open(dir, m);
   const runtime::sweep_status s = runtime::survey(store, m);
   const int status = s.damaged.empty() ? exit_ok : exit_user_error;
+  const std::vector<std::string> interrupted = runtime::interrupted_sweeps(dir);
   if (o.json) {
-    fmt::print("{}\n", runtime::to_json(s, m).dump(2));
+    nlohmann::json j = runtime::to_json(s, m);
+    j["interrupted"] = interrupted;
+    fmt::print("{}\n", j.dump(2));
     return status;
   }
   fmt::print("{}: {} variant(s) x {} seed(s), {} shard(s)\n", dir.string(), m.variants.size(), m.seeds.size(),
@@ -40,6 +44,7 @@ int status(const status_options& o) {
     fmt::print("  damaged: {} seed {} (shard {})\n", m.variants[r.variant_index].variant, r.seed, r.shard);
   for (const runtime::missing_run& r : s.missing)
     fmt::print("  missing: {} seed {} (shard {})\n", m.variants[r.variant_index].variant, r.seed, r.shard);
+  for (const std::string& sweep : interrupted) fmt::print("  interrupted: {}\n", sweep);
   if (s.complete()) {
     fmt::print("every run is saved; `imrl gather {}` writes the results\n", runtime::shell_word(dir.string()));
   } else {

@@ -187,11 +187,16 @@ protected:
                                             "with `{}`",
                                             saved.size(), dir.string(), 8 - saved.size(), resume));
     }
-    // Nothing half-written anywhere: the store and its whole records, no result files yet.
+    // Nothing half-written anywhere: the store, its whole records and the mark of the sweep that
+    // did not finish, no result files yet.
+    std::size_t marks = 0;
     for (const std::string& file : files_below(dir)) {
       EXPECT_EQ(file.find(".tmp"), std::string::npos) << file;
-      EXPECT_TRUE(file == ".imrl/sweep.json" || file.starts_with(".imrl/runs/")) << file;
+      marks += file.starts_with(".imrl/running/") ? 1 : 0;
+      EXPECT_TRUE(file == ".imrl/sweep.json" || file.starts_with(".imrl/runs/") || file.starts_with(".imrl/running/"))
+          << file;
     }
+    EXPECT_EQ(marks, 1U);
     for (const auto& [file, bytes] : saved) {
       const std::string variant = file.substr(0, file.find('/'));
       const std::uint64_t seed = std::stoull(file.substr(file.find('/') + 1));
@@ -318,6 +323,17 @@ TEST_F(Host, APluginThatCallsExitEndsTheHostWithAnErrorNamingItAndTheCall) {
       << r.output;
   EXPECT_EQ(records(dir).size(), 1U) << "the base run, which finished before the exit";
   EXPECT_FALSE(fs::exists(dir / "runs.csv"));
+
+  const std::string ended = "ended before it finished: its process was stopped, killed or crashed, or a plugin ended it";
+  const command_result status = host("status '" + dir.string() + "'");
+  EXPECT_NE(status.output.find("  interrupted: the sweep started at "), std::string::npos) << status.output;
+  EXPECT_NE(status.output.find(ended), std::string::npos) << status.output;
+  const command_result resumed =
+      host("run '" + m.string() + "' --isolate --resume --jobs 1 --no-plot --out '" + dir.string() + "'");
+  EXPECT_EQ(resumed.status, 1) << resumed.output;
+  EXPECT_NE(resumed.output.find(ended), std::string::npos) << "--resume says so too: " << resumed.output;
+  EXPECT_EQ(host("status '" + dir.string() + "'").output.find("interrupted"), std::string::npos)
+      << "the resumed sweep finished it";
 }
 
 TEST_F(Host, AnIsolatedRunWhosePluginCallsExitFailsAlone) {
