@@ -1,5 +1,7 @@
 #include <imrl/registry/registry.hpp>
 
+#include "probe.hpp"
+
 #include <boost/dll/shared_library.hpp>
 #include <fmt/format.h>
 #include <fmt/ranges.h>
@@ -36,10 +38,20 @@ fs::path folder_key(const fs::path& dir) {
   return ec ? dir.lexically_normal() : key;
 }
 
-entry load_entry(const fs::path& file) {
+/// `file` as an entry. It is loaded into this process only after what its file shows (its ELF
+/// headers, the entry among its dynamic symbols) and a child process that loaded it first (see
+/// probe.hpp) found nothing wrong: none of a library's code runs here before then.
+entry load_entry(const fs::path& file, probe_cache& probes) {
   entry e;
   e.path = file;
   try {
+    runtime::loaded_plugin::inspect(file);
+    const probe_verdict verdict = probes.verdict_for(file, probe_time_limit());
+    if (!verdict.loads) {
+      e.id = verdict.plugin_id;
+      e.error = verdict.error;
+      return e;
+    }
     e.plugin = runtime::loaded_plugin::load(file);
     e.id = std::string(e.plugin->id());
     e.status = entry_status::ok;
@@ -100,8 +112,9 @@ void registry::scan_folder(const fs::path& dir) {
     if (it->path().extension() == suffix && it->is_regular_file(type_ec)) files.push_back(it->path());
   }
   std::sort(files.begin(), files.end(), [](const fs::path& a, const fs::path& b) { return a.filename() < b.filename(); });
+  probe_cache probes(probe_cache::default_file());
   for (const fs::path& file : files) {
-    entry e = load_entry(file);
+    entry e = load_entry(file, probes);
     if (e.status == entry_status::ok) {
       const auto first = std::find_if(entries_.begin(), entries_.end(), [&](const entry& earlier) {
         return earlier.status == entry_status::ok && earlier.id == e.id;
@@ -114,6 +127,7 @@ void registry::scan_folder(const fs::path& dir) {
     }
     entries_.push_back(std::move(e));
   }
+  probes.save();
 }
 
 std::vector<entry> registry::scan() {

@@ -27,6 +27,22 @@ robustness_fixture(robustness_needs_dependency ${CMAKE_CURRENT_BINARY_DIR}/needs
 target_link_libraries(robustness_needs_dependency PRIVATE robustness_dependency)
 set_target_properties(robustness_needs_dependency PROPERTIES SKIP_BUILD_RPATH ON)
 
+# Libraries whose static constructors misbehave, each into a folder of its own (see misbehaving.cpp),
+# and one that is no plugin and aborts when loaded.
+set(robustness_misbehaviours segfault abort throw exit sleep print)
+set(robustness_misbehaving_dir ${CMAKE_CURRENT_BINARY_DIR}/misbehaving)
+set(robustness_misbehaving_targets)
+foreach(misbehaviour IN LISTS robustness_misbehaviours)
+  robustness_fixture(robustness_misbehaving_${misbehaviour} ${robustness_misbehaving_dir} misbehaving_${misbehaviour}
+                     misbehaving.cpp)
+  target_compile_definitions(robustness_misbehaving_${misbehaviour} PRIVATE MISBEHAVIOUR="${misbehaviour}"
+                             PLUGIN_ID="test/misbehaving-${misbehaviour}-v1")
+  list(APPEND robustness_misbehaving_targets robustness_misbehaving_${misbehaviour})
+endforeach()
+robustness_fixture(robustness_not_a_plugin_aborts ${robustness_misbehaving_dir} not_a_plugin_aborts
+                   not_a_plugin_aborts.cpp)
+list(APPEND robustness_misbehaving_targets robustness_not_a_plugin_aborts)
+
 set(robustness_definitions FAULTY_WORLD_PLUGIN="$<TARGET_FILE:robustness_faulty_world>"
                            NEEDS_DEPENDENCY_PLUGIN="$<TARGET_FILE:robustness_needs_dependency>")
 
@@ -51,4 +67,15 @@ add_dependencies(robustness_host_tests imrl robustness_faulty_world robustness_n
 get_property(in_tree_plugins GLOBAL PROPERTY IMRL_IN_TREE_PLUGINS)
 add_dependencies(robustness_host_tests ${in_tree_plugins})
 gtest_discover_tests(robustness_host_tests TEST_PREFIX "robustness.host." DISCOVERY_TIMEOUT 60
+                     PROPERTIES ENVIRONMENT "IMRL_PLUGIN_PATH=")
+
+# The real host against libraries that misbehave when loaded: probed in a child process, listed
+# with their reasons, cached.
+add_executable(robustness_probe_tests probe_test.cpp)
+target_link_libraries(robustness_probe_tests PRIVATE GTest::gtest GTest::gtest_main nlohmann_json::nlohmann_json
+                      imrl_warnings)
+target_compile_definitions(robustness_probe_tests PRIVATE FAULTY_WORLD_PLUGIN="$<TARGET_FILE:robustness_faulty_world>"
+                           MISBEHAVING_PLUGIN_DIR="${robustness_misbehaving_dir}" IMRL_HOST="$<TARGET_FILE:imrl>")
+add_dependencies(robustness_probe_tests imrl robustness_faulty_world ${robustness_misbehaving_targets} ${in_tree_plugins})
+gtest_discover_tests(robustness_probe_tests TEST_PREFIX "robustness.probe." DISCOVERY_TIMEOUT 60
                      PROPERTIES ENVIRONMENT "IMRL_PLUGIN_PATH=")
