@@ -22,6 +22,9 @@ int gather(const gather_options& o) {
   const fs::path dir = fs::absolute(o.dir).lexically_normal();
   const runtime::manifest m = runtime::recorded_manifest(dir, reg);
   const runtime::run_store store = runtime::run_store::open(dir, m);
+  // The result files are written alone: not while a sweep or its shards still save runs there.
+  const runtime::run_directory_lock lock =
+      runtime::run_directory_lock::take(dir, runtime::run_directory_lock::sharing::alone, "imrl gather");
   runtime::gathered_runs gathered = runtime::gather_runs(store, m);
   if (!gathered.missing.empty()) {
     const std::size_t total = gathered.results.size();

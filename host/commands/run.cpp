@@ -91,8 +91,16 @@ private:
   std::jthread ticker_;
 };
 
-bool is_nonempty_directory(const fs::path& p) {
-  return fs::is_directory(p) && fs::directory_iterator(p) != fs::directory_iterator();
+/// Whether `p` holds anything but what taking its lock made there (a store folder that holds only
+/// the lock file), which is no earlier sweep's.
+bool holds_more_than_its_lock(const fs::path& p) {
+  if (!fs::is_directory(p)) return false;
+  for (const fs::directory_entry& entry : fs::directory_iterator(p)) {
+    if (entry.path().filename() != runtime::run_store_folder || !fs::is_directory(entry.symlink_status())) return true;
+    for (const fs::directory_entry& inside : fs::directory_iterator(entry.path()))
+      if (inside.path().filename() != runtime::lock_file_name) return true;
+  }
+  return false;
 }
 
 struct run_options {
@@ -158,7 +166,7 @@ std::string resume_command(const run_options& o, const fs::path& dir) {
 /// Refuses to write into a run directory that holds anything, unless asked to (--force), saying
 /// how to finish the sweep when it is one that was interrupted.
 void refuse_a_used_directory(const runtime::manifest& m, const run_options& o) {
-  if (!is_nonempty_directory(m.output)) return;
+  if (!holds_more_than_its_lock(m.output)) return;
   const std::optional<std::size_t> saved = runtime::run_store::saved_runs(m.output);
   if (saved && !fs::exists(m.output / "runs.csv"))
     throw runtime::user_error(
@@ -188,11 +196,37 @@ int shard_done(const runtime::manifest& m, const std::vector<runtime::run_result
   return exit_ok;
 }
 
-/// The store of a sweep, or of a shard of it, as the options ask.
+/// The run directory's lock for this sweep, or for this shard (shared with the sweep's other
+/// shards), taken before anything is written there and held until the sweep ends: a second sweep
+/// writing into the same directory would mix its runs with this one's. A used directory without a
+/// store is refused before the lock would put one into it; a directory that --resume finds without
+/// a store is not locked (nullopt): run_store::resume refuses it, writing nothing.
+std::optional<runtime::run_directory_lock> lock_run_directory(const runtime::manifest& m, const run_options& o,
+                                                              runtime::shard part) {
+  const bool starts_anew = part.whole() && !o.resume && !o.force;
+  std::error_code ec;
+  const bool has_store = fs::exists(fs::symlink_status(m.output / runtime::run_store_folder, ec));
+  if (starts_anew && !has_store) refuse_a_used_directory(m, o);
+  if (part.whole() && o.resume && !has_store) return std::nullopt;
+  using sharing = runtime::run_directory_lock::sharing;
+  std::optional<runtime::run_directory_lock> lock = runtime::run_directory_lock::take(
+      m.output, part.whole() ? sharing::alone : sharing::with_shards,
+      part.whole() ? std::string("imrl run") : fmt::format("imrl run --shard {}/{}", part.index, part.count));
+  if (!lock->unsupported().empty())
+    fmt::print(stderr,
+               "imrl: note: the run directory {} is not locked, its file system cannot lock files ({}): nothing "
+               "stops a second sweep from writing into it at the same time (the runs' fingerprints still keep "
+               "another sweep's records out of this one's results)\n",
+               m.output.string(), lock->unsupported());
+  // Again under the lock: another sweep may have written there since the check above.
+  if (starts_anew) refuse_a_used_directory(m, o);
+  return lock;
+}
+
+/// The store of a sweep, or of a shard of it, as the options ask, under the run directory's lock.
 runtime::run_store open_store(const runtime::manifest& m, const run_options& o, runtime::shard part,
                               const std::string& command_line, const std::string& now) {
   if (!part.whole()) return runtime::run_store::join(m.output, m, part, command_line, now);
-  if (!o.resume && !o.force) refuse_a_used_directory(m, o);
   return o.resume ? runtime::run_store::resume(m.output, m, now)
                   : runtime::run_store::create(m.output, m, command_line, now);
 }
@@ -229,6 +263,7 @@ int run(const run_options& o, const std::string& command_line) {
                           fs::is_regular_file(m.output / runtime::run_store_folder / "sweep.json", ec))
     runtime::check_recorded_shard_count(runtime::run_store::recorded_sweep(m.output), m.output, sweep_runs);
   suggest_isolate_for_python_signals(m, o);
+  const std::optional<runtime::run_directory_lock> lock = lock_run_directory(m, o, part);
   const std::string now = runtime::utc_timestamp();
   const runtime::run_store store = open_store(m, o, part, command_line, now);
   if (o.resume) {

@@ -193,7 +193,8 @@ protected:
     for (const std::string& file : files_below(dir)) {
       EXPECT_EQ(file.find(".tmp"), std::string::npos) << file;
       marks += file.starts_with(".imrl/running/") ? 1 : 0;
-      EXPECT_TRUE(file == ".imrl/sweep.json" || file.starts_with(".imrl/runs/") || file.starts_with(".imrl/running/"))
+      EXPECT_TRUE(file == ".imrl/sweep.json" || file == ".imrl/lock" || file.starts_with(".imrl/runs/") ||
+                  file.starts_with(".imrl/running/"))
           << file;
     }
     EXPECT_EQ(marks, 1U);
@@ -509,6 +510,118 @@ TEST_F(Host, AnUnfinishedSweepIsNeitherOverwrittenNorMistakenForAFinishedOne) {
   const command_result forced = host("run '" + m.string() + "' --no-plot --force --out '" + dir.string() + "'");
   EXPECT_EQ(forced.status, 0) << forced.output;
   EXPECT_EQ(records(dir).size(), 8U);
+}
+
+/// This machine's host name, as a lock's holder gives it.
+std::string host_name() {
+  std::array<char, 256> name{};
+  ::gethostname(name.data(), name.size() - 1);
+  return name.data();
+}
+
+TEST_F(Host, ASweepWritingARunDirectoryKeepsOutEveryOtherWriterNamingItsProcess) {
+  const fs::path m = slow_manifest();
+  const fs::path dir = root_ / "run";
+  const pid_t first = start_host({"run", m.string(), "--no-plot", "--out", dir.string()}, root_ / "first.log");
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(120);
+  while (records(dir).empty() && std::chrono::steady_clock::now() < deadline)
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  // Started over with other steps into the directory being written: until now both ran, and the
+  // directory ended with one's sweep.json and the other's records.
+  const std::string holder = fmt::format("process {} on {} (imrl run)", first, host_name());
+  const command_result forced =
+      host("run '" + m.string() + "' --no-plot --force --set /steps=3000 --out '" + dir.string() + "'");
+  EXPECT_EQ(forced.status, 2) << forced.output;
+  EXPECT_EQ(last_line(forced.output),
+            "imrl: [imrl.run.locked] the run directory " + dir.string() + " is being written by " + holder +
+                ": one sweep writes into a run directory at a time (the shards of one sweep together); wait until "
+                "it ends, or give this sweep another --out");
+  const command_result resumed = host("run '" + m.string() + "' --no-plot --resume --out '" + dir.string() + "'");
+  EXPECT_EQ(resumed.status, 2) << resumed.output;
+  EXPECT_NE(resumed.output.find("[imrl.run.locked] the run directory " + dir.string() + " is being written by " + holder),
+            std::string::npos)
+      << resumed.output;
+  const command_result shard = host("run '" + m.string() + "' --no-plot --shard 0/2 --out '" + dir.string() + "'");
+  EXPECT_EQ(shard.status, 2) << shard.output;
+  EXPECT_NE(shard.output.find("is being written by " + holder + ": only the shards of one sweep write into a run "
+                              "directory together"),
+            std::string::npos)
+      << shard.output;
+  const command_result gathered = host("gather '" + dir.string() + "' --no-plot");
+  EXPECT_EQ(gathered.status, 2) << gathered.output;
+  EXPECT_NE(gathered.output.find("[imrl.run.locked]"), std::string::npos) << gathered.output;
+
+  ASSERT_EQ(wait_for(first), 0) << read_file(root_ / "first.log");
+  const auto summary = nlohmann::json::parse(read_file(dir / "summary.json"));
+  EXPECT_EQ(summary["steps"], 2000);
+  // Released when its sweep ends: the directory gathers again to the same summary.
+  const command_result again = host("gather '" + dir.string() + "' --no-plot");
+  EXPECT_EQ(again.status, 0) << again.output;
+  EXPECT_EQ(nlohmann::json::parse(read_file(dir / "summary.json")), summary);
+}
+
+TEST_F(Host, OfTwoSweepsStartedIntoOneDirectoryAtOnceOneRunsAndTheOtherIsRefused) {
+  const fs::path m = slow_manifest();
+  const fs::path dir = root_ / "run";
+  // --force, as a script that starts its sweep over passes: neither stops at the check for a used
+  // directory, and until now both ran, each saving its runs into the other's store.
+  const pid_t short_sweep = start_host(
+      {"run", m.string(), "--no-plot", "--force", "--set", "/steps=2000", "--out", dir.string()}, root_ / "a.log");
+  const pid_t long_sweep = start_host(
+      {"run", m.string(), "--no-plot", "--force", "--set", "/steps=3000", "--out", dir.string()}, root_ / "b.log");
+  const int short_status = wait_for(short_sweep), long_status = wait_for(long_sweep);
+  const std::string logs = read_file(root_ / "a.log") + "\n---\n" + read_file(root_ / "b.log");
+  ASSERT_EQ((short_status == 0 ? 1 : 0) + (long_status == 0 ? 1 : 0), 1) << logs;
+  EXPECT_EQ(short_status == 0 ? long_status : short_status, 2) << logs;
+  EXPECT_NE(logs.find("[imrl.run.locked] the run directory " + dir.string() + " is being written by process "),
+            std::string::npos)
+      << logs;
+  const std::int64_t steps = short_status == 0 ? 2000 : 3000;
+  EXPECT_EQ(nlohmann::json::parse(read_file(dir / "summary.json"))["steps"], steps);
+  // Every record is the winner's: gathered, they give its summary.
+  const command_result gathered = host("gather '" + dir.string() + "' --no-plot");
+  EXPECT_EQ(gathered.status, 0) << gathered.output;
+  EXPECT_EQ(nlohmann::json::parse(read_file(dir / "summary.json"))["steps"], steps);
+}
+
+TEST_F(Host, GatherAndResumeRefuseARecordCopiedFromAnotherSweep) {
+  const fs::path m = manifest("small", nlohmann::json::object(), nlohmann::json::object(), 500, 3);
+  const fs::path dir = root_ / "run", other = root_ / "other";
+  ASSERT_EQ(host("run '" + m.string() + "' --no-plot --out '" + dir.string() + "'").status, 0);
+  ASSERT_EQ(host("run '" + m.string() + "' --no-plot --set /steps=600 --out '" + other.string() + "'").status, 0);
+  const fs::path record = dir / ".imrl" / "runs" / "base" / "1.run";
+  fs::copy_file(other / ".imrl" / "runs" / "base" / "1.run", record, fs::copy_options::overwrite_existing);
+  const std::string refusal = "imrl: [imrl.run.foreign_record] the record of variant base seed 1 (" + record.string() +
+                              ") is not this sweep's: it was saved for a run with fingerprint ";
+  const command_result gathered = host("gather '" + dir.string() + "' --no-plot");
+  EXPECT_EQ(gathered.status, 2) << gathered.output;
+  EXPECT_TRUE(last_line(gathered.output).starts_with(refusal)) << gathered.output;
+  fs::remove(dir / "runs.csv");
+  const command_result resumed = host("run '" + m.string() + "' --no-plot --resume --out '" + dir.string() + "'");
+  EXPECT_EQ(resumed.status, 2) << resumed.output;
+  EXPECT_TRUE(last_line(resumed.output).starts_with(refusal)) << resumed.output;
+  // Deleted, the record is run again, and the directory gathers.
+  fs::remove(record);
+  EXPECT_EQ(host("run '" + m.string() + "' --no-plot --resume --out '" + dir.string() + "'").status, 0);
+  EXPECT_EQ(host("gather '" + dir.string() + "' --no-plot").status, 0);
+}
+
+TEST_F(Host, GatherRefusesASweepJsonEditedByHand) {
+  const fs::path m = manifest("small", nlohmann::json::object(), nlohmann::json::object(), 500, 3);
+  const fs::path dir = root_ / "run";
+  ASSERT_EQ(host("run '" + m.string() + "' --no-plot --out '" + dir.string() + "'").status, 0);
+  const fs::path file = dir / ".imrl" / "sweep.json";
+  auto sweep = nlohmann::json::parse(read_file(file));
+  sweep["manifest"]["steps"] = 60000;
+  write_file(file, sweep.dump(2));
+  fs::remove(dir / "summary.json");
+  const command_result gathered = host("gather '" + dir.string() + "' --no-plot");
+  EXPECT_EQ(gathered.status, 2) << gathered.output;
+  EXPECT_TRUE(last_line(gathered.output)
+                  .starts_with("imrl: [imrl.run.edited_sweep] " + file.string() +
+                               " was changed after imrl wrote it: its manifest and plugins have fingerprint "))
+      << gathered.output;
+  EXPECT_FALSE(fs::exists(dir / "summary.json")) << "a summary claiming 60,000 steps";
 }
 
 TEST_F(Host, PluginsListsBadFilesWithTheirReasonsAndTheGoodOnesStillWork) {

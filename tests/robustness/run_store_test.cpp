@@ -11,7 +11,10 @@
 
 #include <gtest/gtest.h>
 
+#include <fmt/format.h>
+
 #include <sys/stat.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <bit>
@@ -567,6 +570,52 @@ TEST_F(RunStore, ASweepJsonChangedByHandIsRefusedByResumeShardsAndReaders) {
   sweep.erase("fingerprint");
   write_file(file, sweep.dump(2));
   EXPECT_NE(resume_failure(dir, m).find(", and it records none, so"), std::string::npos);
+}
+
+/// The message of the error that taking `dir`'s lock `how` gives, or "taken".
+std::string lock_failure(const fs::path& dir, run_directory_lock::sharing how) {
+  try {
+    static_cast<void>(run_directory_lock::take(dir, how, "the second"));
+  } catch (const user_error& e) {
+    return e.what();
+  }
+  return "taken";
+}
+
+std::string this_host() {
+  char name[256] = {};
+  ::gethostname(name, sizeof name - 1);
+  return name;
+}
+
+TEST_F(RunStore, ARunDirectoryIsLockedToOneSweepOrTheShardsOfOneNamingTheHolder) {
+  using sharing = run_directory_lock::sharing;
+  const fs::path dir = root_ / "run";
+  const std::string holder = fmt::format("process {} on {}", ::getpid(), this_host());
+  {
+    const run_directory_lock sweep = run_directory_lock::take(dir, sharing::alone, "imrl run");
+    ASSERT_TRUE(sweep.unsupported().empty()) << sweep.unsupported();
+    EXPECT_TRUE(fs::is_regular_file(dir / ".imrl" / "lock"));
+    EXPECT_EQ(lock_failure(dir, sharing::alone),
+              "[imrl.run.locked] the run directory " + dir.string() + " is being written by " + holder +
+                  " (imrl run): one sweep writes into a run directory at a time (the shards of one sweep together); "
+                  "wait until it ends, or give this sweep another --out");
+    EXPECT_EQ(lock_failure(dir, sharing::with_shards),
+              "[imrl.run.locked] the run directory " + dir.string() + " is being written by " + holder +
+                  " (imrl run): only the shards of one sweep write into a run directory together; wait until it "
+                  "ends, or give this sweep another --out");
+    // Starting the sweep over keeps the lock file, and the lock with it.
+    const imrl::runtime::manifest m = resolve_linked(faulty_manifest(nlohmann::json::object()), dir);
+    static_cast<void>(run_store::create(dir, m, "c", "t"));
+    EXPECT_NE(lock_failure(dir, sharing::alone), "taken");
+  }
+  // Released with its holder; the shards of a sweep hold it together, and keep a sweep out.
+  const run_directory_lock first = run_directory_lock::take(dir, sharing::with_shards, "imrl run --shard 0/2");
+  const run_directory_lock second = run_directory_lock::take(dir, sharing::with_shards, "imrl run --shard 1/2");
+  EXPECT_EQ(lock_failure(dir, sharing::alone),
+            "[imrl.run.locked] the run directory " + dir.string() + " is being written by " + holder +
+                " (imrl run --shard 1/2): one sweep writes into a run directory at a time (the shards of one sweep "
+                "together); wait until it ends, or give this sweep another --out");
 }
 
 TEST_F(RunStore, WritesAtomicallyOverAnOldFile) {

@@ -9,6 +9,7 @@
 #include <zlib.h>
 
 #include <fcntl.h>
+#include <sys/file.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
@@ -710,8 +711,14 @@ run_store run_store::create(const fs::path& dir, const manifest& m, std::string 
     fs::create_directories(dir);
     // Read before provenance.json goes with the other result files.
     const std::vector<fs::path> reports = earlier_learner_reports(dir);
-    // remove_all takes a link away without following it.
-    fs::remove_all(store_dir(dir));
+    // remove_all takes a link away without following it. The lock file stays: the caller holds
+    // the lock on it, and a new file in its place would be free for a second sweep to lock.
+    if (std::error_code ec; fs::is_directory(fs::symlink_status(store_dir(dir), ec))) {
+      for (const fs::directory_entry& entry : fs::directory_iterator(store_dir(dir)))
+        if (entry.path().filename() != lock_file_name) fs::remove_all(entry.path());
+    } else {
+      fs::remove_all(store_dir(dir));
+    }
     for (const char* file : run_directory_files) remove_written_file(dir / file);
     for (const fs::path& file : reports) remove_written_file(file);
     remove_earlier_figures(dir);
@@ -879,6 +886,79 @@ void run_store::save(const manifest& m, const run_result& r) const {
 
 std::string run_store::fingerprint(const manifest& m, std::size_t variant_index, std::uint64_t seed) const {
   return sha256_hex(json::array({shared_run_fingerprint_, m.variants.at(variant_index).variant, seed}).dump());
+}
+
+namespace {
+
+// Who holds the lock is written over the lock file's first bytes, always this many: the shards of
+// a sweep hold it together and each writes itself there, and a write of one fixed size leaves one
+// whole line, never the tail of a longer one after a shorter one.
+constexpr std::size_t holder_size = 512;
+
+std::string this_host() {
+  std::array<char, 256> name{};
+  if (::gethostname(name.data(), name.size() - 1) != 0) return "an unknown host";
+  return name.data();
+}
+
+/// The holder as the lock file names it, "process 1234 on node7 (imrl run --shard 2/4)".
+std::string holder_of(int fd) {
+  std::string bytes(holder_size, '\0');
+  const ssize_t n = ::pread(fd, bytes.data(), bytes.size(), 0);
+  bytes.resize(n > 0 ? static_cast<std::size_t>(n) : 0);
+  const json holder = json::parse(bytes, nullptr, false);
+  if (!holder.is_object() || !holder.contains("pid") || !holder["pid"].is_number_integer())
+    return "another process (it has not written its name yet)";
+  return fmt::format("process {} on {} ({})", holder["pid"].get<long long>(), holder.value("host", "?"),
+                     holder.value("writer", "?"));
+}
+
+} // namespace
+
+run_directory_lock run_directory_lock::take(const fs::path& dir, sharing how, std::string_view writer) {
+  preparing(dir, [&] { fs::create_directories(dir); });
+  make_store_folder(dir, {});
+  const fs::path file = dir / run_store_folder / lock_file_name;
+  const int fd = ::open(file.c_str(), O_RDWR | O_CREAT | O_NOFOLLOW | O_CLOEXEC, 0644);
+  if (fd < 0)
+    throw user_error("io.write", fmt::format("cannot lock the run directory {}: {}: {}", dir.string(), file.string(),
+                                             std::strerror(errno)));
+  run_directory_lock lock(fd);
+  int taken = 0;
+  do {
+    taken = ::flock(fd, (how == sharing::alone ? LOCK_EX : LOCK_SH) | LOCK_NB);
+  } while (taken != 0 && errno == EINTR);
+  if (taken != 0) {
+    if (errno == EWOULDBLOCK)
+      throw user_error(
+          "run.locked",
+          fmt::format("the run directory {} is being written by {}: {}; wait until it ends, or give this sweep "
+                      "another --out",
+                      dir.string(), holder_of(fd),
+                      how == sharing::alone
+                          ? "one sweep writes into a run directory at a time (the shards of one sweep together)"
+                          : "only the shards of one sweep write into a run directory together"));
+    // A file system without locks (Lustre mounted without -o flock, say): the sweep runs unlocked,
+    // and the runs' fingerprints still keep another sweep's records out of this one's results.
+    lock.unsupported_ = std::strerror(errno);
+    return lock;
+  }
+  std::string holder = json{{"pid", ::getpid()}, {"host", this_host()}, {"writer", std::string(writer)}}.dump();
+  holder.resize(holder_size - 1, ' ');
+  holder.push_back('\n');
+  // Who holds it only names the holder in a refusal: a lock whose name cannot be written holds all the same.
+  static_cast<void>(::pwrite(fd, holder.data(), holder.size(), 0));
+  return lock;
+}
+
+run_directory_lock::run_directory_lock(run_directory_lock&& other) noexcept
+    : fd_(other.fd_), unsupported_(std::move(other.unsupported_)) {
+  other.fd_ = -1;
+}
+
+run_directory_lock::~run_directory_lock() {
+  // Closing the last descriptor of the lock file releases the lock.
+  if (fd_ >= 0) ::close(fd_);
 }
 
 } // namespace imrl::runtime

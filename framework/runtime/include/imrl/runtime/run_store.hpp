@@ -27,12 +27,47 @@ namespace imrl::runtime {
 
 /// The store's folder inside a run directory.
 inline constexpr const char* run_store_folder = ".imrl";
+/// The file in the store's folder that run_directory_lock locks.
+inline constexpr const char* lock_file_name = "lock";
+
+/// The lock that keeps a run directory to one sweep at a time: flock(2) on DIR/.imrl/lock, held
+/// while this object lives. A sweep (imrl run, its --resume) and the gathering take it alone; the
+/// shards of a sweep take it together, so that they run at once, while run_store::join refuses a
+/// shard of another sweep by sweep.json. Without it two sweeps started into one directory both
+/// ran, one's sweep.json over the other's records. Linux's NFS client (v3 with lockd, and v4),
+/// GPFS, BeeGFS and Lustre mounted with -o flock lock across machines.
+class run_directory_lock {
+public:
+  enum class sharing { alone, with_shards };
+
+  /// Takes the lock of `dir`, creating dir, its store folder and the lock file as needed, and
+  /// writes this process's id, host and `writer` ("imrl run --shard 2/4") into the lock file for
+  /// whoever it refuses. Throws user_error "run.locked", naming the holder's process id and host,
+  /// when another process holds it and `how` cannot share it; "run.linked_store", "io.write". On a
+  /// file system that cannot lock, the lock is not held: see unsupported().
+  [[nodiscard]] static run_directory_lock take(const std::filesystem::path& dir, sharing how, std::string_view writer);
+
+  run_directory_lock(run_directory_lock&& other) noexcept;
+  run_directory_lock(const run_directory_lock&) = delete;
+  run_directory_lock& operator=(const run_directory_lock&) = delete;
+  run_directory_lock& operator=(run_directory_lock&&) = delete;
+  ~run_directory_lock();
+
+  /// Why the file system could not lock the file (the system's reason); "" when the lock is held.
+  [[nodiscard]] const std::string& unsupported() const noexcept { return unsupported_; }
+
+private:
+  explicit run_directory_lock(int fd) noexcept : fd_(fd) {}
+  int fd_;
+  std::string unsupported_;
+};
 
 class run_store {
 public:
-  /// Starts a new sweep of `m` in `dir` (created when missing): removes an earlier store there and
-  /// the result files an earlier sweep wrote (nothing else), then writes sweep.json. Throws
-  /// user_error "io.write".
+  /// Starts a new sweep of `m` in `dir` (created when missing): removes an earlier store there (but
+  /// its lock file, which the caller holds) and the result files an earlier sweep wrote (nothing
+  /// else), then writes sweep.json. Throws user_error "io.write". Like resume() and join(), it
+  /// writes under the caller's run_directory_lock.
   [[nodiscard]] static run_store create(const std::filesystem::path& dir, const manifest& m, std::string command,
                                         std::string started_at);
 
