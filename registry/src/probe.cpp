@@ -280,8 +280,17 @@ probe_verdict probe_cache::verdict_for(const fs::path& library, std::chrono::mil
   return v;
 }
 
-void probe_cache::save() const {
+void probe_cache::save() {
   if (!changed_ || !file_) return;
+  // Libraries come and go (builds, tests' scratch folders): the records of those gone would
+  // only grow the file.
+  for (auto it = records_.begin(); it != records_.end();) {
+    std::error_code ec;
+    if (!fs::exists(it.key(), ec) && !ec)
+      it = records_.erase(it);
+    else
+      ++it;
+  }
   try {
     fs::create_directories(file_->parent_path());
     runtime::write_file_atomically(*file_, records_.dump(1));

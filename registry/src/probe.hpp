@@ -51,9 +51,9 @@ public:
   /// probed again when `limit` is longer than the one it ran out of.
   [[nodiscard]] probe_verdict verdict_for(const std::filesystem::path& library, std::chrono::milliseconds limit);
 
-  /// Writes the cache back when a verdict was added; a cache that cannot be written is skipped
-  /// (the next command probes again).
-  void save() const;
+  /// Writes the cache back when a verdict was added, without the records of files that are gone;
+  /// a cache that cannot be written is skipped (the next command probes again).
+  void save();
 
 private:
   std::optional<std::filesystem::path> file_;

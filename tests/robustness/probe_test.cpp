@@ -168,9 +168,18 @@ TEST_F(Probe, ASecondCommandReusesTheProbesOfUnchangedLibraries) {
   EXPECT_EQ(count(third.err, ": probed in "), 1U) << third.err;
   EXPECT_EQ(count(third.err, (plugins_ / "faulty_world.so").string() + ": probed in "), 1U) << third.err;
 
+  // The record of a library that is gone is dropped when the cache is next written.
+  const std::string sleeping = (plugins_ / "misbehaving_sleep.so").string();
+  EXPECT_TRUE(nlohmann::json::parse(read_file(root_ / "probes.json")).contains(sleeping));
+  fs::remove(sleeping);
+  fs::copy_file(MISBEHAVING_PLUGIN_DIR "/misbehaving_exit.so", plugins_ / "misbehaving_exit_again.so");
+  ASSERT_EQ(host("plugins").status, 0);
+  EXPECT_FALSE(nlohmann::json::parse(read_file(root_ / "probes.json")).contains(sleeping));
+
   // Without a cache every command probes.
   const command_result uncached = host("plugins", "IMRL_PROBE_CACHE=");
   EXPECT_EQ(count(uncached.err, ": probed in "), count(first.err, ": probed in ")) << uncached.err;
+  EXPECT_EQ(count(uncached.err, ": cached: "), 0U) << uncached.err;
 }
 
 TEST_F(Probe, ASystemLibraryFolderOnPluginPathLoadsNoneOfItsLibraries) {
