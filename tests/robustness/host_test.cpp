@@ -600,6 +600,11 @@ TEST_F(Host, GatherAndResumeRefuseARecordCopiedFromAnotherSweep) {
   const command_result resumed = host("run '" + m.string() + "' --no-plot --resume --out '" + dir.string() + "'");
   EXPECT_EQ(resumed.status, 2) << resumed.output;
   EXPECT_TRUE(last_line(resumed.output).starts_with(refusal)) << resumed.output;
+  // imrl status lists it among the runs, with the reason.
+  const command_result status = host("status '" + dir.string() + "'");
+  EXPECT_EQ(status.status, 2) << status.output;
+  EXPECT_NE(status.output.find("  damaged: base seed 1 (shard 0)\n"), std::string::npos) << status.output;
+  EXPECT_TRUE(last_line(status.output).starts_with(refusal)) << status.output;
   // Deleted, the record is run again, and the directory gathers.
   fs::remove(record);
   EXPECT_EQ(host("run '" + m.string() + "' --no-plot --resume --out '" + dir.string() + "'").status, 0);

@@ -63,7 +63,9 @@ sweep_status survey(const run_store& store, const manifest& m) {
         continue;
       }
     } catch (const user_error& e) {
-      if (e.id() != "run.damaged_record") throw;
+      // Another sweep's record is listed like a damaged one: it is no record of this run either,
+      // and deleting it has --resume run the run again.
+      if (e.id() != "run.damaged_record" && e.id() != "run.foreign_record") throw;
       ++tally.damaged;
       status.damaged.push_back({v, seed, i % status.shard_count, e});
       incomplete[i % status.shard_count] = true;

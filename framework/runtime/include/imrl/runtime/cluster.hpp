@@ -61,8 +61,9 @@ struct gathered_runs {
 };
 [[nodiscard]] gathered_runs gather_runs(const run_store& store, const manifest& m);
 
-/// A run whose record cannot be read back (run_store::load threw "run.damaged_record"), with
-/// that error: survey lists it rather than stopping at it, so that a status shows every run.
+/// A run whose record cannot be read back (run_store::load threw "run.damaged_record") or is
+/// another sweep's ("run.foreign_record"), with that error: survey lists it rather than stopping
+/// at it, so that a status shows every run.
 struct damaged_run {
   std::size_t variant_index;
   std::uint64_t seed;
