@@ -616,6 +616,13 @@ TEST_F(RunStore, ARunDirectoryIsLockedToOneSweepOrTheShardsOfOneNamingTheHolder)
             "[imrl.run.locked] the run directory " + dir.string() + " is being written by " + holder +
                 " (imrl run --shard 1/2): one sweep writes into a run directory at a time (the shards of one sweep "
                 "together); wait until it ends, or give this sweep another --out");
+  // A lock file that is no file is refused, not waited on.
+  const fs::path other = root_ / "other";
+  fs::create_directories(other / ".imrl");
+  ASSERT_EQ(::mkfifo((other / ".imrl" / "lock").c_str(), 0600), 0);
+  EXPECT_EQ(lock_failure(other, sharing::alone), "[imrl.io.write] cannot lock the run directory " + other.string() +
+                                                     ": " + (other / ".imrl" / "lock").string() +
+                                                     ": it is a FIFO, not a file");
 }
 
 TEST_F(RunStore, WritesAtomicallyOverAnOldFile) {

@@ -919,11 +919,17 @@ run_directory_lock run_directory_lock::take(const fs::path& dir, sharing how, st
   preparing(dir, [&] { fs::create_directories(dir); });
   make_store_folder(dir, {});
   const fs::path file = dir / run_store_folder / lock_file_name;
-  const int fd = ::open(file.c_str(), O_RDWR | O_CREAT | O_NOFOLLOW | O_CLOEXEC, 0644);
+  // Read and write for everyone the umask allows, as the store's other files: the shards of one
+  // sweep may run as users of one group, and each must open the lock file to share it.
+  const int fd = ::open(file.c_str(), O_RDWR | O_CREAT | O_NOFOLLOW | O_NONBLOCK | O_CLOEXEC, 0666);
   if (fd < 0)
     throw user_error("io.write", fmt::format("cannot lock the run directory {}: {}: {}", dir.string(), file.string(),
                                              std::strerror(errno)));
   run_directory_lock lock(fd);
+  struct stat info {};
+  if (::fstat(fd, &info) != 0 || !not_a_regular_file(info).empty())
+    throw user_error("io.write", fmt::format("cannot lock the run directory {}: {}: {}", dir.string(), file.string(),
+                                             not_a_regular_file(info)));
   int taken = 0;
   do {
     taken = ::flock(fd, (how == sharing::alone ? LOCK_EX : LOCK_SH) | LOCK_NB);
