@@ -11,6 +11,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <dlfcn.h>
 #include <fcntl.h>
 #include <fstream>
 #include <iterator>
@@ -62,7 +63,26 @@ std::string last_words(const std::string& stderr_text) {
   return line.empty() ? std::string() : fmt::format(" (its last line on stderr: \"{}\")", line);
 }
 
-[[noreturn]] void report_and_exit(int verdict_fd, const fs::path& library) {
+/// Written to the verdict pipe once the library is mapped and its static constructors have run,
+/// before its entry is called: a child that dies after it died in the entry, before it in a
+/// constructor.
+constexpr std::string_view constructed_mark = "constructed\n";
+
+void write_all(int fd, std::string_view text) {
+  for (std::size_t at = 0; at < text.size();) {
+    const ssize_t n = ::write(fd, text.data() + at, text.size() - at);
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) break;
+    at += static_cast<std::size_t>(n);
+  }
+}
+
+/// noexcept: an exception from a static constructor must end the child here (std::terminate, as
+/// it would end the host), never unwind into the host's code the child was forked from.
+[[noreturn]] void report_and_exit(int verdict_fd, const fs::path& library) noexcept {
+  // Mapped here first only to tell the constructors from the entry; load maps it again (the same
+  // handle, the constructors do not run twice) and says what is wrong when this fails.
+  if (::dlopen(library.c_str(), RTLD_NOW) != nullptr) write_all(verdict_fd, constructed_mark);
   std::string verdict;
   try {
     const auto plugin = runtime::loaded_plugin::load(library);
@@ -73,12 +93,7 @@ std::string last_words(const std::string& stderr_text) {
   // What the library printed sits in stdio's buffer until flushed; in the host it would reach
   // stdout at exit, so it must reach the captured file here.
   std::fflush(stdout);
-  for (std::size_t at = 0; at < verdict.size();) {
-    const ssize_t n = ::write(verdict_fd, verdict.data() + at, verdict.size() - at);
-    if (n < 0 && errno == EINTR) continue;
-    if (n <= 0) break;
-    at += static_cast<std::size_t>(n);
-  }
+  write_all(verdict_fd, verdict);
   // No static destructors or atexit handlers: the library's could fail too, after the verdict.
   ::_exit(0);
 }
@@ -168,12 +183,15 @@ probe_verdict probe_library(const fs::path& library, std::chrono::milliseconds l
   while (::waitpid(child, &status, 0) < 0 && errno == EINTR) {
   }
 
+  const bool constructed = answer.starts_with(constructed_mark);
+  if (constructed) answer.erase(0, constructed_mark.size());
+  const std::string_view during = constructed ? "in its entry (imrl_plugin_entry)" : "in a static constructor";
   if (timed_out) {
     probe_verdict v = broken(
         "loader.timed_out",
-        fmt::format("library '{}' did not finish loading within {} s (a static constructor or its entry that hangs?): "
-                    "the host did not load it; fix it, or give a slow one longer with IMRL_PROBE_TIMEOUT",
-                    where, static_cast<double>(limit.count()) / 1000.0));
+        fmt::format("library '{}' did not finish loading within {} s (it hangs {}?): the host did not load it; fix "
+                    "it, or give a slow one longer with IMRL_PROBE_TIMEOUT",
+                    where, static_cast<double>(limit.count()) / 1000.0, during));
     v.timed_out_after = limit;
     return v;
   }
@@ -181,16 +199,15 @@ probe_verdict probe_library(const fs::path& library, std::chrono::milliseconds l
     const int signal = WTERMSIG(status);
     const char* name = ::strsignal(signal);
     return broken(
-        "loader.crashed", fmt::format("library '{}' crashed with signal {} ({}) while loading, in a static constructor "
-                                      "or its entry{}: the host did not load it; fix it",
-                                      where, signal, name != nullptr ? name : "unknown", last_words(err.text())));
+        "loader.crashed", fmt::format("library '{}' crashed with signal {} ({}) {}{}: the host did not load it; fix it",
+                                      where, signal, name != nullptr ? name : "unknown", during, last_words(err.text())));
   }
   const bool answered = WIFEXITED(status) && WEXITSTATUS(status) == 0 && !answer.empty();
   if (!answered)
     return broken(
-        "loader.exited", fmt::format("library '{}' ended the process with exit status {} while loading, in a static "
-                                     "constructor or its entry{}: the host did not load it; fix it",
-                                     where, WIFEXITED(status) ? WEXITSTATUS(status) : -1, last_words(err.text())));
+        "loader.exited", fmt::format("library '{}' ended the process with exit status {} {}{}: the host did not load "
+                                     "it; fix it",
+                                     where, WIFEXITED(status) ? WEXITSTATUS(status) : -1, during, last_words(err.text())));
 
   probe_verdict v;
   const std::size_t first = answer.find('\n');

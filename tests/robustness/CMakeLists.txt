@@ -29,7 +29,7 @@ set_target_properties(robustness_needs_dependency PROPERTIES SKIP_BUILD_RPATH ON
 
 # Libraries whose static constructors misbehave, each into a folder of its own (see misbehaving.cpp),
 # and one that is no plugin and aborts when loaded.
-set(robustness_misbehaviours segfault abort throw exit sleep print)
+set(robustness_misbehaviours segfault abort throw exit sleep print entry_segfault)
 set(robustness_misbehaving_dir ${CMAKE_CURRENT_BINARY_DIR}/misbehaving)
 set(robustness_misbehaving_targets)
 foreach(misbehaviour IN LISTS robustness_misbehaviours)

@@ -31,7 +31,7 @@ protected:
     scratch_test::SetUp();
     plugins_ = folder("plugins");
     for (const char* name : {"misbehaving_segfault", "misbehaving_abort", "misbehaving_throw", "misbehaving_exit",
-                             "misbehaving_sleep", "misbehaving_print", "not_a_plugin_aborts"})
+                             "misbehaving_sleep", "misbehaving_print", "misbehaving_entry_segfault", "not_a_plugin_aborts"})
       fs::copy_file(fs::path(MISBEHAVING_PLUGIN_DIR) / (std::string(name) + ".so"), plugins_ / (std::string(name) + ".so"));
     fs::copy_file(FAULTY_WORLD_PLUGIN, plugins_ / "faulty_world.so");
   }
@@ -71,15 +71,17 @@ protected:
     const auto library = [&](const std::string& name) { return "library '" + (plugins_ / name).string() + "' "; };
     return {
         {"misbehaving_segfault.so", "[imrl.loader.crashed] " + library("misbehaving_segfault.so") +
-                                        "crashed with signal 11 (Segmentation fault) while loading"},
+                                        "crashed with signal 11 (Segmentation fault) in a static constructor"},
         {"misbehaving_abort.so",
-         "[imrl.loader.crashed] " + library("misbehaving_abort.so") + "crashed with signal 6 (Aborted) while loading"},
+         "[imrl.loader.crashed] " + library("misbehaving_abort.so") + "crashed with signal 6 (Aborted) in a static constructor"},
         {"misbehaving_throw.so",
-         "[imrl.loader.crashed] " + library("misbehaving_throw.so") + "crashed with signal 6 (Aborted) while loading"},
+         "[imrl.loader.crashed] " + library("misbehaving_throw.so") + "crashed with signal 6 (Aborted) in a static constructor"},
+        {"misbehaving_entry_segfault.so", "[imrl.loader.crashed] " + library("misbehaving_entry_segfault.so") +
+                                              "crashed with signal 11 (Segmentation fault) in its entry (imrl_plugin_entry)"},
         {"misbehaving_exit.so", "[imrl.loader.exited] " + library("misbehaving_exit.so") +
-                                    "ended the process with exit status 0 while loading"},
+                                    "ended the process with exit status 0 in a static constructor"},
         {"misbehaving_sleep.so",
-         "[imrl.loader.timed_out] " + library("misbehaving_sleep.so") + "did not finish loading within 1 s"},
+         "[imrl.loader.timed_out] " + library("misbehaving_sleep.so") + "did not finish loading within 1 s (it hangs in a static constructor?)"},
         {"misbehaving_print.so", "[imrl.loader.printed] " + library("misbehaving_print.so") +
                                      "writes to standard output when loaded (34 bytes, first line \"hello from a "
                                      "plugin's constructor\")"},
@@ -118,7 +120,7 @@ TEST_F(Probe, PluginsListsEachMisbehavingLibraryWithItsReasonAndTheGoodOnes) {
   std::map<std::string, std::string> errors;
   for (const auto& e : entries)
     if (e.at("status") == "broken") errors[fs::path(e.at("path").get<std::string>()).filename().string()] = e.at("error");
-  EXPECT_EQ(errors.size(), 7U) << json.out;
+  EXPECT_EQ(errors.size(), 8U) << json.out;
   for (const auto& [file, reason] : expected_reasons())
     EXPECT_TRUE(errors[file].starts_with(reason)) << file << ": " << errors[file];
   // The printing library declared its id before it was refused.
@@ -150,7 +152,7 @@ TEST_F(Probe, ASecondCommandReusesTheProbesOfUnchangedLibraries) {
   const command_result first = host("plugins");
   ASSERT_EQ(first.status, 0) << first.err;
   // Every library with the entry symbol is probed, the one without it is not.
-  EXPECT_EQ(count(first.err, ": probed in "), 7U + count(first.err, "/lib/imrl/plugins/")) << first.err;
+  EXPECT_EQ(count(first.err, ": probed in "), 8U + count(first.err, "/lib/imrl/plugins/")) << first.err;
   EXPECT_EQ(count(first.err, "not_a_plugin_aborts"), 0U) << first.err;
 
   const command_result second = host("plugins");
