@@ -570,6 +570,14 @@ TEST_F(RunStore, ASweepJsonChangedByHandIsRefusedByResumeShardsAndReaders) {
   sweep.erase("fingerprint");
   write_file(file, sweep.dump(2));
   EXPECT_NE(resume_failure(dir, m).find(", and it records none, so"), std::string::npos);
+  // One written by an imrl of sweep format 1, before fingerprints, is another version's, as before.
+  sweep = refingerprinted(sweep);
+  sweep["format"] = 1;
+  write_file(file, sweep.dump(2));
+  EXPECT_EQ(resume_failure(dir, m), "[imrl.run.not_resumable] cannot resume " + dir.string() + ": its sweep state " +
+                                        file.string() +
+                                        " is damaged or from another version of imrl; start the sweep over with "
+                                        "--force");
 }
 
 /// The message of the error that taking `dir`'s lock `how` gives, or "taken".
