@@ -46,6 +46,9 @@ public:
 
   /// Every file with the shared-library suffix directly in each folder (sorted by name within a
   /// folder; a folder that does not exist is skipped), loaded and checked, one entry per file.
+  /// None of a library's code runs in this process unless its dynamic symbols have the entry and
+  /// a child process loaded it first without crashing, exiting, hanging or printing (the verdict
+  /// cached per file; see src/probe.hpp).
   /// A library whose id an earlier ok library already provides is broken. Scans on the first call
   /// only; later calls return the same entries.
   [[nodiscard]] std::vector<entry> scan();
