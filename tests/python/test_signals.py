@@ -65,6 +65,18 @@ def test_a_signal_that_raises_fails_its_run_alone_with_the_message(in_tmp):
     assert set(run.episodes["variant"]) == {"fine"}
 
 
+def test_a_signal_calling_os_exit_fails_its_run_alone_and_its_forked_child_exits_as_asked(in_tmp):
+    # os._exit skips every exit handler: it ended the whole sweep with status 0 and no result files.
+    run = imrl.run(manifest("exits", [python_signal("ExitsAt", step=1000)], seeds=2,
+                            variants={"fine": {"motivation": []}}), out="exits", plot=False, quiet=True)
+    runs = run.runs.set_index(["variant", "seed"])
+    assert list(runs.loc["fine", "status"]) == ["ok", "ok"]
+    assert list(runs.loc["base", "status"]) == ["failed", "failed"]
+    for reason in runs.loc["base", "reason"]:
+        assert "os._exit(0) was called" in reason and "imrl/python-v1" in reason
+    assert (in_tmp / "exits" / "summary.json").exists()
+
+
 def test_a_signal_returning_nan_fails_its_run_alone(in_tmp):
     run = imrl.run(manifest("nan", [python_signal("NaNAt", step=77)], seeds=1, variants={"fine": {"motivation": []}}),
                    out="nan", plot=False, quiet=True)

@@ -43,6 +43,24 @@ void start_once() {
   if (PyStatus_Exception(status) != 0)
     throw std::runtime_error(std::string("Python (") + IMRL_PYTHON_EXECUTABLE +
                              ") did not start: " + (status.err_msg != nullptr ? status.err_msg : "no reason given"));
+  // os._exit skips every exit handler, so a signal calling it would end the host's whole sweep
+  // with status 0 and no result files: in the host's own process it raises instead, failing the
+  // signal's run alone. A process the signal forked (multiprocessing ends its children with
+  // os._exit) still exits as asked. Only an interpreter the plugin started is changed: inside a
+  // user's Python, os._exit stays theirs.
+  if (PyRun_SimpleString(R"PY(
+import os
+def _guard_exit(host=os.getpid(), real_exit=os._exit):
+    def _exit(status):
+        if os.getpid() != host:
+            real_exit(status)
+        raise RuntimeError(f"os._exit({status}) was called, which would end imrl's own process and the whole "
+                           "sweep; a signal that cannot go on should raise an exception, which fails its run alone")
+    return _exit
+os._exit = _guard_exit()
+del _guard_exit
+)PY") != 0)
+    throw std::runtime_error("Python started, but guarding os._exit failed");
   // Other threads take the GIL as they need it.
   PyEval_SaveThread();
 }
