@@ -115,7 +115,7 @@ user_error text_problem_error(std::string_view place, const text_problem& proble
 }
 
 void check_folder_name_length(const std::string& id, std::string_view what, const std::string& name,
-                              const json_pointer& where, const manifest_checker& check) {
+                              const manifest_checker::json_pointer& where, const manifest_checker& check) {
   if (name.size() > max_folder_name_bytes)
     check.fail(id, where,
                fmt::format("{} {} is {} bytes long, but it names a folder, and a folder's name has at most {} bytes; "
