@@ -13,7 +13,21 @@
 #include <map>
 #include <sys/wait.h>
 
+#if defined(__SANITIZE_ADDRESS__)
+#define IMRL_TEST_SANITIZED 1
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer)
+#define IMRL_TEST_SANITIZED 1
+#endif
+#endif
+
 namespace {
+
+#ifdef IMRL_TEST_SANITIZED
+constexpr bool sanitized = true;
+#else
+constexpr bool sanitized = false;
+#endif
 
 namespace fs = std::filesystem;
 using imrl::test::read_file;
@@ -67,17 +81,22 @@ protected:
   }
 
   /// The reason each misbehaving library is broken for, by file name (the start of its sentence).
+  /// Under AddressSanitizer the probe's child inherits the sanitizer's handlers: a segfault and an
+  /// exception that ends the child are its report and exit status 1, not a signal.
   std::map<std::string, std::string> expected_reasons() const {
     const auto library = [&](const std::string& name) { return "library '" + (plugins_ / name).string() + "' "; };
+    const auto crashed = [&](const std::string& name, const std::string& signal, const std::string& where) {
+      return sanitized ? "[imrl.loader.exited] " + library(name) + "ended the process with exit status 1 " + where
+                       : "[imrl.loader.crashed] " + library(name) + "crashed with signal " + signal + " " + where;
+    };
     return {
-        {"misbehaving_segfault.so", "[imrl.loader.crashed] " + library("misbehaving_segfault.so") +
-                                        "crashed with signal 11 (Segmentation fault) in a static constructor"},
+        {"misbehaving_segfault.so",
+         crashed("misbehaving_segfault.so", "11 (Segmentation fault)", "in a static constructor")},
         {"misbehaving_abort.so",
          "[imrl.loader.crashed] " + library("misbehaving_abort.so") + "crashed with signal 6 (Aborted) in a static constructor"},
-        {"misbehaving_throw.so",
-         "[imrl.loader.crashed] " + library("misbehaving_throw.so") + "crashed with signal 6 (Aborted) in a static constructor"},
-        {"misbehaving_entry_segfault.so", "[imrl.loader.crashed] " + library("misbehaving_entry_segfault.so") +
-                                              "crashed with signal 11 (Segmentation fault) in its entry (imrl_plugin_entry)"},
+        {"misbehaving_throw.so", crashed("misbehaving_throw.so", "6 (Aborted)", "in a static constructor")},
+        {"misbehaving_entry_segfault.so",
+         crashed("misbehaving_entry_segfault.so", "11 (Segmentation fault)", "in its entry (imrl_plugin_entry)")},
         {"misbehaving_exit.so", "[imrl.loader.exited] " + library("misbehaving_exit.so") +
                                     "ended the process with exit status 0 in a static constructor"},
         {"misbehaving_sleep.so",
@@ -108,8 +127,10 @@ TEST_F(Probe, PluginsListsEachMisbehavingLibraryWithItsReasonAndTheGoodOnes) {
   for (const auto& [file, reason] : expected_reasons())
     EXPECT_NE(listing.out.find("  " + (plugins_ / file).string() + ": " + reason), std::string::npos)
         << reason << "\n" << listing.out;
-  // What the library wrote on stderr as it died says why.
-  EXPECT_NE(listing.out.find("what():  static initialisation failed"), std::string::npos) << listing.out;
+  // What the library wrote on stderr as it died says why (under a sanitizer, its report's last line).
+  if (!sanitized) {
+    EXPECT_NE(listing.out.find("what():  static initialisation failed"), std::string::npos) << listing.out;
+  }
   // The printing library's words appear in its reason only: it never printed in the host.
   EXPECT_EQ(count(listing.out, "hello from"), 1U) << listing.out;
 
