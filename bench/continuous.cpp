@@ -21,13 +21,6 @@ namespace {
 
 using json = nlohmann::json;
 
-summary rate(const std::vector<double>& seconds, double work) {
-  std::vector<double> rates;
-  for (double s : seconds)
-    rates.push_back(work / s / 1e6);
-  return summarize(rates);
-}
-
 /// `steps` uniformly random actions, reset after a truncated step, as the `environment` group does.
 std::function<void()> random_walk(environment& env, std::int64_t steps) {
   return [&env, steps] {
@@ -44,8 +37,8 @@ std::function<void()> random_walk(environment& env, std::int64_t steps) {
 
 void report_pair(const reporter& report, const std::string& name, const timings& t, double work,
                  const std::string& unit, const std::string& note) {
-  report({"continuous", name + ", wall time", rate(t.wall, work), unit, note});
-  report({"continuous", name + ", CPU time", rate(t.cpu, work), unit, "the same repetitions"});
+  report({"continuous", name + ", wall time", rate(t.wall, work, 1e6), unit, note});
+  report({"continuous", name + ", CPU time", rate(t.cpu, work, 1e6), unit, "the same repetitions"});
 }
 
 } // namespace

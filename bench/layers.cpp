@@ -23,13 +23,6 @@ namespace {
 using json = nlohmann::json;
 namespace fs = std::filesystem;
 
-summary rate(const std::vector<double>& seconds, double work, double per) {
-  std::vector<double> rates;
-  for (double s : seconds)
-    rates.push_back(work / s / per);
-  return summarize(rates);
-}
-
 /// The tile coder of the linear variants of manifests/continuous-playworld.json: 8 tilings of the
 /// position, the heading, the light and the door, hashed into 32,768 tiles.
 const json tile_params = {{"features", {"x", "y", "heading_cos", "heading_sin", "light", "door"}},

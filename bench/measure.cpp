@@ -34,6 +34,13 @@ summary summarize(std::vector<double> values) {
   return {median, values.front(), values.back()};
 }
 
+summary rate(const std::vector<double>& seconds, double work, double per) {
+  std::vector<double> rates;
+  for (double s : seconds)
+    rates.push_back(work / s / per);
+  return summarize(rates);
+}
+
 double thread_cpu_seconds() {
   timespec t{};
   clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);

@@ -24,6 +24,9 @@ struct summary {
 };
 [[nodiscard]] summary summarize(std::vector<double> values);
 
+/// `work` done in each of `seconds`, as a rate in units of `per` (1e6: millions a second).
+[[nodiscard]] summary rate(const std::vector<double>& seconds, double work, double per);
+
 /// Wall seconds of each timed repetition of `body`.
 [[nodiscard]] std::vector<double> time_repetitions(const protocol& p, const std::function<void()>& body);
 

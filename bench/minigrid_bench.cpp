@@ -44,13 +44,6 @@ json params_for(std::string_view world) {
   return params;
 }
 
-summary rate(const std::vector<double>& seconds, double work, double per) {
-  std::vector<double> rates;
-  for (double s : seconds)
-    rates.push_back(work / s / per);
-  return summarize(rates);
-}
-
 /// `steps` uniformly random actions (of the 7) from imrl::rng through environment::step, which
 /// builds the 148 features every step; reset after a terminated or truncated step. Each call
 /// repeats the same work: the world is reset with seed 1 and the actions drawn from seed 1.
