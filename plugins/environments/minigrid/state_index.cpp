@@ -18,9 +18,9 @@ bool item_may_lie(const cell& c) { return c.object == empty || c.object == key |
 state_index::state_index(std::span<const world> starts, std::int64_t limit) {
   // Counted in floating point first, so a count past any integer type is still named.
   double total = 0;
+  std::vector<double> layout_states;
   for (const world& w : starts) {
     layout_index li;
-    li.offset = count_;
     const std::size_t cells = static_cast<std::size_t>(w.stride() * (w.height() + 2 * world::pad));
     li.agent_digit.assign(cells, -1);
     li.item_digit.assign(cells, -1);
@@ -47,7 +47,7 @@ state_index::state_index(std::span<const world> starts, std::int64_t limit) {
       states *= places.radix;
     }
     total += states;
-    if (total <= static_cast<double>(limit)) count_ += static_cast<std::int64_t>(states);
+    layout_states.push_back(states);
     layouts_.push_back(std::move(li));
   }
   if (total > static_cast<double>(limit)) {
@@ -58,6 +58,11 @@ state_index::state_index(std::span<const world> starts, std::int64_t limit) {
         (starts.size() > 1 ? ", summed over " + std::to_string(starts.size()) + " layouts" : std::string()) +
         "), more than max_states " + std::to_string(limit) +
         " allows: raise max_states, or use fewer layouts or a smaller world");
+  }
+  // Exact from here on: every count is below the limit, which is below 2^53.
+  for (std::size_t k = 0; k < layouts_.size(); ++k) {
+    layouts_[k].offset = count_;
+    count_ += static_cast<std::int64_t>(layout_states[k]);
   }
 }
 
